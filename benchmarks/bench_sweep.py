@@ -1,0 +1,64 @@
+"""Speed of the paper's 33 x 33 performance space: one batched `simulate` against a loop of
+per-stroke `solve_ivp(DOP853, rtol=1e-10)` calls over the same strokes, in one process.
+
+The baseline integrates the same compiled right-hand side (`frog_env.dynamics.forces`) and
+locates the peak with an event on dv/dt = 0, so the ratio measures the batched fixed-step
+integrator, not numpy against numba. Both are checked to agree to 1e-5 (issue 2, item 5).
+
+    python benchmarks/bench_sweep.py [--n 33] [--repeats 15]
+"""
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import frog_env
+
+
+def sweep_grid(model, n):
+    s = model.config.stroke
+    trans, rot = np.meshgrid(np.linspace(0.0, s.max_translational_velocity, n),
+                             np.linspace(0.0, s.max_rotational_velocity, n), indexing="ij")
+    return trans.ravel(), rot.ravel()
+
+
+def time_batched(model, trans, rot, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        res = model.simulate(trans, rot, series=False)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), res
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=33)
+    parser.add_argument("--repeats", type=int, default=15)
+    args = parser.parse_args()
+    model = frog_env.load_model()
+    trans, rot = sweep_grid(model, args.n)
+    model.simulate(trans, rot, series=False)  # compile (or load numba's cache) outside timing
+
+    batched_before, res = time_batched(model, trans, rot, args.repeats)
+    start = time.perf_counter()
+    refs = [model.simulate_reference(v, w) for v, w in zip(trans, rot)]
+    baseline = time.perf_counter() - start
+    batched_after, _ = time_batched(model, trans, rot, args.repeats)
+    batched = max(batched_before, batched_after)  # the slower of the two, to be conservative
+
+    def worst(key):
+        ref = np.array([r[key] for r in refs])
+        return np.max(np.abs(res[key] - ref) / np.where(ref == 0.0, 1.0, np.abs(ref)))
+
+    print(f"{trans.size} strokes, {model.steps} RK4 steps each")
+    print(f"batched simulate      : {batched * 1e3:9.2f} ms  (median of {args.repeats})")
+    print(f"solve_ivp loop        : {baseline * 1e3:9.2f} ms")
+    print(f"speed-up              : {baseline / batched:9.0f}x  (target >= 300x)")
+    print(f"worst relative error  : peak {worst('peak_velocity'):.1e}, "
+          f"glide {worst('glide_velocity'):.1e}  (target <= 1e-5)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,57 @@
+"""Convergence of the fixed-step RK4 integrator against solve_ivp (DOP853, rtol 1e-10).
+
+For strokes at every corner and the middle of the trans x rot x phase box, from rest and
+from 0.5 m/s, prints the largest relative error of peak and glide velocity for each step
+count. The default `numerics.steps` of configs/xenopus.yaml is chosen from this table.
+
+    python benchmarks/convergence.py [--config FILE]
+"""
+import argparse
+import itertools
+
+import numpy as np
+
+import frog_env
+
+STEP_COUNTS = (16, 32, 48, 64, 80, 100, 128, 200, 400)
+
+
+def accuracy_strokes(model):
+    """Corners and middle of the trans x rot x phase box, v0 in {0, 0.5} (issue 2, item 5)."""
+    s = model.config.stroke
+    box = itertools.product((0.0, 0.5, 1.0), repeat=3)
+    strokes = [(ft * s.max_translational_velocity, fr * s.max_rotational_velocity, fp - 0.5, v0)
+               for ft, fr, fp in box for v0 in (0.0, 0.5)]
+    return np.array(strokes).T
+
+
+def relative_error(value, reference):
+    """|value - reference| / |reference|, or the absolute error where reference is 0."""
+    value, reference = np.asarray(value), np.asarray(reference)
+    scale = np.where(reference == 0.0, 1.0, np.abs(reference))
+    return np.abs(value - reference) / scale
+
+
+def reference_results(model, strokes):
+    refs = [model.simulate_reference(*stroke) for stroke in strokes.T]
+    return (np.array([r["peak_velocity"] for r in refs]),
+            np.array([r["glide_velocity"] for r in refs]))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default=None)
+    args = parser.parse_args()
+    model = frog_env.load_model(args.config)
+    strokes = accuracy_strokes(model)
+    peak_ref, glide_ref = reference_results(model, strokes)
+    print(f"{strokes.shape[1]} strokes; relative error against DOP853 rtol=1e-10")
+    print(f"{'steps':>6} {'peak':>10} {'glide':>10}")
+    for steps in STEP_COUNTS:
+        res = model.with_overrides({"numerics": {"steps": steps}}).simulate(*strokes, series=False)
+        print(f"{steps:>6} {relative_error(res.peak_velocity, peak_ref).max():10.2e} "
+              f"{relative_error(res.glide_velocity, glide_ref).max():10.2e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,166 @@
+"""Typed model configuration, loaded from YAML and validated.
+
+`load_config(source)` merges a user's file or mapping (any subset of keys) over the shipped
+defaults in `configs/xenopus.yaml`. Unknown keys and invalid values raise `ConfigError`,
+whose message names the key and the value, e.g. ``foot.length must be > 0 (got -0.03)``.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration key is unknown or its value is invalid."""
+
+
+def _positive(x: float) -> bool:
+    return x > 0
+
+
+def _non_negative(x: float) -> bool:
+    return x >= 0
+
+
+_RULE_TEXT = {_positive: "> 0", _non_negative: ">= 0"}
+
+
+def _number(rule, doc: str, kind: type = float):
+    return field(metadata={"rule": rule, "doc": doc, "kind": kind})
+
+
+@dataclass(frozen=True)
+class Section:
+    """Validates every field against the rule in its metadata."""
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value, rule, kind = getattr(self, f.name), f.metadata["rule"], f.metadata["kind"]
+            where = f"{self._name}.{f.name}"
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"{where} must be a number (got {value!r})")
+            if kind is int and value != int(value):
+                raise ConfigError(f"{where} must be an integer (got {value!r})")
+            if not math.isfinite(value):
+                raise ConfigError(f"{where} must be finite (got {value!r})")
+            if not rule(value):
+                raise ConfigError(f"{where} must be {_RULE_TEXT[rule]} (got {value!r})")
+            object.__setattr__(self, f.name, kind(value))
+
+
+@dataclass(frozen=True)
+class Fluid(Section):
+    _name = "fluid"
+    density: float = _number(_positive, "rho, kg/m^3")
+
+
+@dataclass(frozen=True)
+class Body(Section):
+    _name = "body"
+    mass: float = _number(_positive, "m, kg")
+    frontal_area: float = _number(_positive, "A, m^2")
+    drag_coefficient: float = _number(_non_negative, "C_D,body")
+    added_mass_coefficient: float = _number(_non_negative, "C_amass")
+
+
+@dataclass(frozen=True)
+class Foot(Section):
+    _name = "foot"
+    base_half_width: float = _number(_positive, "a, m (half-width at the ankle)")
+    tip_half_width: float = _number(_non_negative, "b, m (half-width at the tip)")
+    length: float = _number(_positive, "c, m")
+    drag_coefficient: float = _number(_non_negative, "C_D of the foot")
+
+
+@dataclass(frozen=True)
+class Stroke(Section):
+    _name = "stroke"
+    duration: float = _number(_positive, "t_ps, s")
+    max_translational_velocity: float = _number(_positive, "V_t,max, m/s")
+    max_rotational_velocity: float = _number(_positive, "W_r,max, rad/s")
+    lateral_ratio: float = _number(_non_negative, "lambda = v_l / v_t")
+
+
+def _even_steps(n: float) -> bool:
+    return n >= 4 and n % 2 == 0
+
+
+_RULE_TEXT[_even_steps] = "an even integer >= 4"
+
+
+@dataclass(frozen=True)
+class Numerics(Section):
+    _name = "numerics"
+    steps: int = _number(_even_steps, "RK4 steps per power stroke", kind=int)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The whole model configuration; each section is a frozen, validated dataclass."""
+
+    fluid: Fluid
+    body: Body
+    foot: Foot
+    stroke: Stroke
+    numerics: Numerics
+
+    def to_dict(self) -> dict[str, dict[str, float]]:
+        return dataclasses.asdict(self)
+
+
+_SECTION_TYPES = {"fluid": Fluid, "body": Body, "foot": Foot, "stroke": Stroke, "numerics": Numerics}
+
+
+def default_config_path() -> Path:
+    return Path(str(resources.files("frog_env") / "configs" / "xenopus.yaml"))
+
+
+def _read_yaml(path: Path) -> Mapping[str, Any]:
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {str(path)!r}: {exc.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file {str(path)!r} is not valid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"config file {str(path)!r} must hold a mapping of sections")
+    return data
+
+
+def _merge(base: dict, override: Mapping, prefix: str = "") -> dict:
+    merged = copy.deepcopy(base)
+    for key, value in override.items():
+        where = f"{prefix}{key}"
+        if key not in base:
+            known = ", ".join(sorted(base))
+            raise ConfigError(f"unknown config key {where!r} (known here: {known})")
+        if isinstance(base[key], dict):
+            if not isinstance(value, Mapping):
+                raise ConfigError(f"{where} must be a mapping of keys (got {value!r})")
+            merged[key] = _merge(base[key], value, prefix=f"{where}.")
+        else:
+            merged[key] = value
+    return merged
+
+
+def load_config(source: str | Path | Mapping[str, Any] | Config | None = None,
+                base: Config | None = None) -> Config:
+    """`base` (default: `configs/xenopus.yaml`) overridden by `source` (a YAML path or a mapping)."""
+    if isinstance(source, Config):
+        return source
+    data = base.to_dict() if base is not None else dict(_read_yaml(default_config_path()))
+    if source is not None:
+        override = source if isinstance(source, Mapping) else _read_yaml(Path(source))
+        data = _merge(data, override)
+    return Config(**{name: _SECTION_TYPES[name](**values) for name, values in data.items()})

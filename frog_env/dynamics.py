@@ -1,0 +1,241 @@
+"""Forward dynamics of the body over one power stroke (MODEL.md §4).
+
+`integrate_strokes` advances a batch of strokes with fixed-step classical RK4, compiled by
+numba (one scalar loop per stroke: a whole stroke costs microseconds, so the env and the
+sweeps need no caching). Distance and the impulse of every thrust component are integrated
+as extra quadrature states of the same RK4 stages. The peak velocity is located between
+samples: where dv/dt changes sign, on the cubic Hermite interpolant of (v, dv/dt).
+
+`reference_stroke` solves the same equations with `scipy.integrate.solve_ivp` (DOP853) for
+one stroke; it is the accuracy reference of the tests and the benchmark's baseline.
+
+Shapes: the kernel takes 1-D arrays of strokes (n,) and returns summaries (n, N_SUMMARY) and
+time series (n, N_CHANNELS, steps + 1); `frog_env.model` reshapes to the caller's batch.
+"""
+import types
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import hydrodynamics, kinematics
+
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+foot_kinematics = _jit(kinematics.foot_kinematics)
+blade_element_drag = _jit(hydrodynamics.blade_element_drag)
+added_mass_coefficients = _jit(hydrodynamics.added_mass_coefficients)
+added_mass_thrust = _jit(hydrodynamics.added_mass_thrust)
+body_drag = _jit(hydrodynamics.body_drag)
+
+
+class Parameters(NamedTuple):
+    """The model's physical constants, flat, as the compiled kernel takes them (SI units)."""
+
+    density: float
+    body_mass: float
+    frontal_area: float
+    body_drag_coefficient: float
+    body_added_mass_coefficient: float
+    base_half_width: float
+    tip_half_width: float
+    foot_length: float
+    foot_drag_coefficient: float
+    duration: float
+    lateral_ratio: float
+
+
+# Time-series channels of the kernel's output, in order.
+CHANNELS = (
+    "velocity", "acceleration", "displacement",
+    "thrust_drag_translational", "thrust_drag_rotational",
+    "thrust_added_mass_translational", "thrust_added_mass_rotational",
+    "body_drag", "foot_translational_velocity", "foot_rotational_velocity", "foot_angle",
+)
+# Per-stroke summaries of the kernel's output, in order (units and meaning: frog_env.model).
+SUMMARIES = (
+    "peak_velocity", "peak_velocity_time", "glide_velocity", "deceleration_pct", "distance",
+    "peak_thrust", "peak_thrust_time", "peak_thrust_time_frac",
+    "peak_negative_thrust", "peak_negative_thrust_time", "peak_negative_thrust_time_frac",
+    "peak_drag_thrust", "peak_added_mass_thrust",
+    "impulse_total", "impulse_translational", "impulse_rotational", "impulse_drag",
+    "impulse_added_mass", "impulse_drag_translational", "impulse_drag_rotational",
+    "impulse_added_mass_translational", "impulse_added_mass_rotational", "impulse_body_drag",
+    "impulse_first_half", "impulse_second_half",
+)
+N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
+
+
+@_jit
+def foot_state(t, trans, rot, phi, p):
+    """The parts of the forces that depend on time only, not on the body's velocity.
+
+    Returns (v_t, dv_t/dt, theta_f, omega, sin(theta_f), m11, amass_rot) of MODEL.md §2-3,
+    amass_rot being the rotational added-mass thrust of both feet (Eq. 2's omega terms).
+    """
+    v_t, dv_t, theta, omega, domega = foot_kinematics(t, p.duration, trans, rot, phi)
+    sin_theta = np.sin(theta)
+    m11, m22, m61 = added_mass_coefficients(
+        sin_theta, p.base_half_width, p.tip_half_width, p.foot_length, p.density)
+    v_l = p.lateral_ratio * v_t  # §2 decision: v_l = lambda v_t
+    _, amass_rot = added_mass_thrust(0.0, v_l, omega, domega, m11, m22, m61)
+    return v_t, dv_t, theta, omega, sin_theta, m11, amass_rot
+
+
+@_jit
+def forces(v, state, p):
+    """Every force on the frog at body velocity v, given the foot's `foot_state` (§3-4).
+
+    Returns (dv/dt, drag_trans, drag_rot, amass_trans, amass_rot, body_drag), thrusts of
+    both feet. The feet's added mass depends on dv/dt through dv_n/dt = dv_t/dt - dv/dt;
+    the equation of motion is linear in dv/dt and is solved for it exactly (MODEL.md §3),
+    not lagged: (m (1 + C_amass) + 2 m11) dv/dt = T_drag + 2 m11 dv_t/dt + T_amass,rot + D.
+    """
+    v_t, dv_t, omega, sin_theta, m11, amass_rot = (
+        state[0], state[1], state[3], state[4], state[5], state[6])
+    drag_t, drag_r = blade_element_drag(
+        v_t - v, omega, sin_theta, p.base_half_width, p.tip_half_width, p.foot_length,
+        p.density, p.foot_drag_coefficient)
+    drag_body = body_drag(v, p.density, p.frontal_area, p.body_drag_coefficient)
+    body_inertia = p.body_mass * (1.0 + p.body_added_mass_coefficient)
+    # §4 with Eq. 1 per foot (x2) and Eq. 2's dv_n/dt term moved to the left-hand side.
+    dv = (2.0 * (drag_t + drag_r) + 2.0 * m11 * dv_t + amass_rot + drag_body) / (
+        body_inertia + 2.0 * m11)
+    amass_trans = 2.0 * m11 * (dv_t - dv)  # Eq. 2, dv_n/dt term
+    return dv, 2.0 * drag_t, 2.0 * drag_r, amass_trans, amass_rot, drag_body
+
+
+@_jit
+def _parabolic_peak(y, k, h):
+    """Vertex (offset in s, value) of the parabola through y[k-1:k+2]; y[k] at an end."""
+    if k == 0 or k == y.shape[0] - 1:
+        return 0.0, y[k]
+    curvature = y[k - 1] - 2.0 * y[k] + y[k + 1]
+    if curvature >= 0.0:
+        return 0.0, y[k]
+    delta = 0.5 * (y[k - 1] - y[k + 1]) / curvature
+    return delta * h, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * delta
+
+
+def _integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
+    """RK4 over `steps` equal steps for each stroke i of the 1-D inputs; see module doc."""
+    n = trans.shape[0]
+    h = p.duration / steps
+    summary = np.empty((n, N_SUMMARY))
+    series = np.empty((n, N_CHANNELS, steps + 1 if keep_series else 0))
+    for i in numba.prange(n):
+        V, W, ph = trans[i], rot[i], phi[i]
+        # The foot's state on the half-step grid: RK4's stages need it at t, t + h/2, t + h.
+        states = np.empty((2 * steps + 1, 7))
+        for j in range(2 * steps + 1):
+            states[j] = foot_state(0.5 * h * j, V, W, ph, p)
+        thrust, drag, amass = np.empty(steps + 1), np.empty(steps + 1), np.empty(steps + 1)
+        impulse = np.zeros(5)  # drag trans, drag rot, amass trans, amass rot, body drag
+        v, x, t = v0[i], 0.0, 0.0
+        f = forces(v, states[0], p)
+        peak_v, peak_t = v, 0.0
+        impulse_first_half = 0.0
+        for k in range(steps + 1):
+            drag[k], amass[k] = f[1] + f[2], f[3] + f[4]
+            thrust[k] = drag[k] + amass[k]
+            if keep_series:
+                series[i, 0, k], series[i, 1, k], series[i, 2, k] = v, f[0], x
+                for j in range(1, 6):
+                    series[i, 2 + j, k] = f[j]
+                series[i, 8, k], series[i, 9, k], series[i, 10, k] = (
+                    states[2 * k, 0], states[2 * k, 3], states[2 * k, 2])
+            if k == steps:
+                break
+            if k == steps // 2:
+                impulse_first_half = impulse[0] + impulse[1] + impulse[2] + impulse[3]
+            v2 = v + 0.5 * h * f[0]
+            f2 = forces(v2, states[2 * k + 1], p)
+            v3 = v + 0.5 * h * f2[0]
+            f3 = forces(v3, states[2 * k + 1], p)
+            v4 = v + h * f3[0]
+            f4 = forces(v4, states[2 * k + 2], p)
+            x += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
+            for j in range(5):
+                impulse[j] += h / 6.0 * (f[1 + j] + 2.0 * f2[1 + j] + 2.0 * f3[1 + j] + f4[1 + j])
+            v_next = v + h / 6.0 * (f[0] + 2.0 * f2[0] + 2.0 * f3[0] + f4[0])
+            f_next = forces(v_next, states[2 * k + 2], p)
+            if v_next > peak_v:
+                peak_v, peak_t = v_next, t + h
+            if f[0] > 0.0 and f_next[0] <= 0.0:  # a maximum inside (t, t + h)
+                s = f[0] / (f[0] - f_next[0])
+                hermite = (v * (1 + 2 * s) * (1 - s) ** 2 + h * f[0] * s * (1 - s) ** 2
+                           + v_next * s * s * (3 - 2 * s) - h * f_next[0] * s * s * (1 - s))
+                if hermite > peak_v:
+                    peak_v, peak_t = hermite, t + s * h
+            v, f, t = v_next, f_next, t + h
+        _write_summary(summary[i], p.duration, h, peak_v, peak_t, v, x, thrust, drag, amass,
+                       impulse, impulse_first_half)
+    return summary, series
+
+
+@_jit
+def _write_summary(out, duration, h, peak_v, peak_t, glide_v, distance, thrust, drag, amass,
+                   impulse, impulse_first_half):
+    """Fill one row of SUMMARIES, in its order."""
+    k_max, k_min = np.argmax(thrust), np.argmin(thrust)
+    dt_max, thrust_max = _parabolic_peak(thrust, k_max, h)
+    dt_min, minus_thrust_min = _parabolic_peak(-thrust, k_min, h)
+    out[0], out[1], out[2] = peak_v, peak_t, glide_v
+    out[3] = 100.0 * (peak_v - glide_v) / peak_v if peak_v > 0.0 else 0.0
+    out[4] = distance
+    out[5], out[6] = thrust_max, k_max * h + dt_max
+    out[7] = out[6] / duration
+    out[8], out[9] = max(minus_thrust_min, 0.0), k_min * h + dt_min
+    out[10] = out[9] / duration
+    out[11] = _parabolic_peak(drag, np.argmax(drag), h)[1]
+    out[12] = _parabolic_peak(amass, np.argmax(amass), h)[1]
+    drag_t, drag_r, amass_t, amass_r = impulse[0], impulse[1], impulse[2], impulse[3]
+    total = drag_t + drag_r + amass_t + amass_r
+    out[13], out[14], out[15] = total, drag_t + amass_t, drag_r + amass_r
+    out[16], out[17] = drag_t + drag_r, amass_t + amass_r
+    out[18], out[19], out[20], out[21], out[22] = drag_t, drag_r, amass_t, amass_r, impulse[4]
+    out[23], out[24] = impulse_first_half, total - impulse_first_half
+
+
+def _clone(func, name):
+    """A copy of `func` under another name: numba's on-disk cache keys on the name, and the
+    serial and parallel builds of one kernel must not share a cache entry."""
+    clone = types.FunctionType(func.__code__, func.__globals__, name)
+    clone.__qualname__ = name
+    return clone
+
+
+# The same kernel compiled twice: threads pay off only for batches of many strokes.
+_integrate_serial = _jit(_integrate_strokes)
+_integrate_parallel = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)(
+    _clone(_integrate_strokes, "_integrate_strokes_parallel"))
+PARALLEL_MIN_STROKES = 64
+
+
+def integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
+    """Summaries (n, N_SUMMARY) and series (n, N_CHANNELS, steps + 1 or 0) of n strokes."""
+    kernel = _integrate_parallel if trans.shape[0] >= PARALLEL_MIN_STROKES else _integrate_serial
+    return kernel(trans, rot, phi, v0, p, steps, keep_series)
+
+
+def reference_stroke(p, trans, rot, phi, v0, rtol=1e-10, atol=1e-13):
+    """One stroke by `solve_ivp` (DOP853): (peak velocity, its time, glide velocity, distance).
+
+    Interior maxima of v are located by an event on dv/dt = 0 (falling); the ends of the
+    stroke are candidates too.
+    """
+    def rhs(t, y):
+        return (forces(y[0], foot_state(t, trans, rot, phi, p), p)[0], y[0])
+
+    def falling_acceleration(t, y):
+        return rhs(t, y)[0]
+
+    falling_acceleration.direction = -1.0
+    sol = solve_ivp(rhs, (0.0, p.duration), [float(v0), 0.0], method="DOP853",
+                    rtol=rtol, atol=atol, events=falling_acceleration)
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    times = np.concatenate([[0.0, p.duration], sol.t_events[0]])
+    values = np.concatenate([[v0, sol.y[0, -1]], sol.y_events[0].reshape(-1, 2)[:, 0]])
+    best = np.argmax(values)
+    return values[best], times[best], sol.y[0, -1], sol.y[1, -1]

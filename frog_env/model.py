@@ -1,0 +1,206 @@
+"""The public model: configuration + `simulate`, batched over strokes.
+
+    model = frog_env.load_model()             # or load_model("my.yaml") / load_model({...})
+    res = model.simulate(trans=0.8, rot=60.0)  # scalars or broadcasting arrays
+    res.peak_velocity, res.velocity[..., -1], res.t
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from . import dynamics
+from .config import Config, load_config
+
+# Per-stroke summaries (batch shape): name -> unit, description.
+SUMMARY_FIELDS = {
+    "peak_velocity": ("m/s", "largest body velocity in the stroke, located between samples"),
+    "peak_velocity_time": ("s", "time of peak_velocity"),
+    "glide_velocity": ("m/s", "body velocity at the end of the stroke, entering the glide"),
+    "deceleration_pct": ("%", "100 (peak - glide) / peak; 0 when peak_velocity <= 0"),
+    "distance": ("m", "body displacement over the stroke"),
+    "peak_thrust": ("N", "largest total thrust of both feet"),
+    "peak_thrust_time": ("s", "time of peak_thrust"),
+    "peak_thrust_time_frac": ("1", "peak_thrust_time / stroke duration"),
+    "peak_negative_thrust": ("N", "magnitude of the most negative thrust (0 if never negative)"),
+    "peak_negative_thrust_time": ("s", "time of the most negative (least) thrust"),
+    "peak_negative_thrust_time_frac": ("1", "peak_negative_thrust_time / stroke duration"),
+    "peak_drag_thrust": ("N", "largest drag thrust (Eq. 1, both feet)"),
+    "peak_added_mass_thrust": ("N", "largest added-mass thrust (Eq. 2)"),
+    "impulse_total": ("N s", "time integral of the total thrust"),
+    "impulse_translational": ("N s", "of the translational thrust (drag + added mass)"),
+    "impulse_rotational": ("N s", "of the rotational thrust (drag + added mass)"),
+    "impulse_drag": ("N s", "of the drag thrust"),
+    "impulse_added_mass": ("N s", "of the added-mass thrust"),
+    "impulse_drag_translational": ("N s", "of the translational drag thrust"),
+    "impulse_drag_rotational": ("N s", "of the rotational drag thrust"),
+    "impulse_added_mass_translational": ("N s", "of the translational added-mass thrust"),
+    "impulse_added_mass_rotational": ("N s", "of the rotational added-mass thrust"),
+    "impulse_body_drag": ("N s", "of the body drag D (negative while moving forward)"),
+    "impulse_first_half": ("N s", "of the total thrust over the first half of the stroke"),
+    "impulse_second_half": ("N s", "of the total thrust over the second half of the stroke"),
+}
+# Time series (batch shape + (steps + 1,)).
+SERIES_FIELDS = {
+    "velocity": ("m/s", "body velocity v"),
+    "acceleration": ("m/s^2", "dv/dt"),
+    "displacement": ("m", "body displacement since t = 0"),
+    "thrust": ("N", "total thrust of both feet, T = T_drag + T_amass = T_trans + T_rot"),
+    "thrust_drag": ("N", "drag thrust, Eq. 1, both feet"),
+    "thrust_added_mass": ("N", "added-mass thrust, Eq. 2"),
+    "thrust_translational": ("N", "translational drag + dv_n/dt added mass"),
+    "thrust_rotational": ("N", "rotational drag + omega added-mass terms"),
+    "thrust_drag_translational": ("N", ""),
+    "thrust_drag_rotational": ("N", ""),
+    "thrust_added_mass_translational": ("N", ""),
+    "thrust_added_mass_rotational": ("N", ""),
+    "body_drag": ("N", "drag on the body, D"),
+    "foot_translational_velocity": ("m/s", "v_t, aft"),
+    "foot_rotational_velocity": ("rad/s", "omega"),
+    "foot_angle": ("rad", "theta_f from the body midline"),
+}
+
+assert tuple(SUMMARY_FIELDS) == dynamics.SUMMARIES, "the kernel writes SUMMARY_FIELDS in order"
+
+
+class StrokeResult:
+    """Result of `FrogModel.simulate`, with named fields (like scipy's OdeResult).
+
+    Fields, read as attributes or items: the inputs `trans`, `rot`, `phase`, `v0` broadcast
+    to the batch shape `shape`; the sample times `t` (steps + 1,); every entry of
+    `SUMMARY_FIELDS` (batch shape); and, unless simulated with ``series=False``, every
+    entry of `SERIES_FIELDS` (batch shape + time axis).
+    """
+
+    INPUTS = ("trans", "rot", "phase", "v0")
+
+    def __init__(self, inputs: np.ndarray, summary: np.ndarray, t: np.ndarray,
+                 shape: tuple, series: dict[str, np.ndarray] | None):
+        self._inputs, self._summary = inputs, summary  # (4, n) and (n, len(SUMMARY_FIELDS))
+        self.t, self.shape, self._series = t, shape, series or {}
+
+    def __getattr__(self, name):
+        if name in _SUMMARY_INDEX:
+            return self._summary[:, _SUMMARY_INDEX[name]].reshape(self.shape)
+        if name in _INPUT_INDEX:
+            return self._inputs[_INPUT_INDEX[name]].reshape(self.shape)
+        if name in self._series:
+            return self._series[name]
+        raise AttributeError(f"StrokeResult has no field {name!r}")
+
+    __getitem__ = __getattr__
+
+    def keys(self) -> list[str]:
+        return ["t", *self.INPUTS, *SUMMARY_FIELDS, *self._series]
+
+    def summary(self, index=()) -> dict[str, float]:
+        """Inputs and summaries of one stroke (index into the batch shape) as plain floats."""
+        index = index if isinstance(index, tuple) else (index,)
+        flat = int(np.ravel_multi_index(index, self.shape)) if self.shape else 0
+        return {**dict(zip(self.INPUTS, self._inputs[:, flat].tolist())),
+                **dict(zip(SUMMARY_FIELDS, self._summary[flat].tolist()))}
+
+
+_SUMMARY_INDEX = {name: j for j, name in enumerate(SUMMARY_FIELDS)}
+_INPUT_INDEX = {name: j for j, name in enumerate(StrokeResult.INPUTS)}
+
+
+def _stroke_inputs(trans, rot, phase, v0) -> tuple[np.ndarray, tuple]:
+    """The inputs as one (4, n) float array and their broadcast shape, validated."""
+    values = (trans, rot, phase, v0)
+    if all(type(x) in (float, int) for x in values):  # one stroke: the env's hot path
+        stacked, shape = np.array(values, dtype=float).reshape(4, 1), ()
+    else:
+        arrays = []
+        for name, value in zip(StrokeResult.INPUTS, values):
+            try:
+                arrays.append(np.asarray(value, dtype=float))
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be a number or an array of numbers "
+                                 f"(got {value!r})") from None
+        try:
+            broadcast = np.broadcast_arrays(*arrays)
+        except ValueError:
+            shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(StrokeResult.INPUTS, arrays))
+            raise ValueError(f"stroke inputs do not broadcast together: {shapes}") from None
+        shape = broadcast[0].shape
+        stacked = np.stack([a.ravel() for a in broadcast])
+    finite = np.isfinite(stacked)
+    if not finite.all():
+        row = int(np.argmin(finite.all(axis=1)))
+        bad = stacked[row][~finite[row]][0]
+        raise ValueError(f"{StrokeResult.INPUTS[row]} must be finite (got {bad})")
+    if np.abs(stacked[2]).max(initial=0.0) > 1.0:
+        bad = stacked[2][np.abs(stacked[2]) > 1.0][0]
+        raise ValueError(f"phase is a fraction of the stroke and must lie in [-1, 1] (got {bad})")
+    return stacked, shape
+
+
+class FrogModel:
+    """The anuran swimming model of MODEL.md with one configuration."""
+
+    def __init__(self, config: Config):
+        self.config = config
+        self.params = dynamics.Parameters(
+            density=config.fluid.density,
+            body_mass=config.body.mass,
+            frontal_area=config.body.frontal_area,
+            body_drag_coefficient=config.body.drag_coefficient,
+            body_added_mass_coefficient=config.body.added_mass_coefficient,
+            base_half_width=config.foot.base_half_width,
+            tip_half_width=config.foot.tip_half_width,
+            foot_length=config.foot.length,
+            foot_drag_coefficient=config.foot.drag_coefficient,
+            duration=config.stroke.duration,
+            lateral_ratio=config.stroke.lateral_ratio,
+        )
+        self.steps = config.numerics.steps
+        self.t = np.linspace(0.0, config.stroke.duration, self.steps + 1)
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> "FrogModel":
+        """A new model whose configuration is this one's with `overrides` merged over it."""
+        return FrogModel(load_config(overrides, base=self.config))
+
+    def simulate(self, trans, rot, phase=0.0, v0=0.0, series: bool = True) -> StrokeResult:
+        """Simulate power strokes from their peak foot velocities.
+
+        trans: peak aft foot translational velocity V_t (m/s); rot: peak foot angular
+        velocity W_r (rad/s); phase: lag of the rotation peak behind the translation peak,
+        as a fraction of the stroke (phi = pi * phase, in [-1, 1]); v0: the body's velocity at
+        the start of the stroke (m/s). Scalars or arrays that broadcast together; the result's
+        summaries have the broadcast shape, its time series one more (time) axis. With
+        ``series=False`` only the summaries are kept (faster for large sweeps and the env).
+        """
+        inputs, shape = _stroke_inputs(trans, rot, phase, v0)
+        summary, series_out = dynamics.integrate_strokes(
+            inputs[0], inputs[1], np.pi * inputs[2], inputs[3], self.params, self.steps, series)
+        channels = None
+        if series:
+            channels = _derived_series({name: series_out[:, j].reshape(shape + (-1,))
+                                        for j, name in enumerate(dynamics.CHANNELS)})
+        return StrokeResult(inputs, summary, self.t, shape, channels)
+
+    def simulate_reference(self, trans: float, rot: float, phase: float = 0.0, v0: float = 0.0,
+                           rtol: float = 1e-10) -> dict[str, float]:
+        """One stroke by `scipy.integrate.solve_ivp` (DOP853), for checking `simulate`."""
+        (trans, rot, phase, v0), _ = _stroke_inputs(float(trans), float(rot), float(phase), float(v0))
+        peak, peak_time, glide, distance = dynamics.reference_stroke(
+            self.params, trans[0], rot[0], np.pi * phase[0], v0[0], rtol=rtol)
+        return {"peak_velocity": peak, "peak_velocity_time": peak_time,
+                "glide_velocity": glide, "distance": distance}
+
+
+def _derived_series(ch: dict) -> dict:
+    dt, dr = ch["thrust_drag_translational"], ch["thrust_drag_rotational"]
+    at, ar = ch["thrust_added_mass_translational"], ch["thrust_added_mass_rotational"]
+    out = dict(ch)
+    out.update(thrust=dt + dr + at + ar, thrust_drag=dt + dr, thrust_added_mass=at + ar,
+               thrust_translational=dt + at, thrust_rotational=dr + ar)
+    return out
+
+
+def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:
+    """A model from the shipped defaults, overridden by a YAML file or a mapping."""
+    return FrogModel(load_config(path))

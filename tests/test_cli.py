@@ -1,0 +1,75 @@
+"""`frogswim stroke` and the package's promises to its users (CI command, light import)."""
+import csv
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frog_env.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_stroke_json_matches_the_api(model, capsys):
+    assert main(["stroke", "--trans", "0.6", "--rot", "40", "--phase", "0.2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    res = model.simulate(0.6, 40.0, 0.2).summary()
+    for key in ("peak_velocity", "glide_velocity", "deceleration_pct", "distance", "peak_thrust",
+                "peak_negative_thrust", "peak_thrust_time_frac"):
+        assert out[key] == res[key]
+    assert out["impulse"] == {p: res[f"impulse_{p}"] for p in
+                              ("total", "translational", "rotational", "drag", "added_mass")}
+    assert out["peak_negative_thrust"] >= 0
+
+
+def test_stroke_series_csv(model, tmp_path, capsys):
+    path = tmp_path / "s.csv"
+    assert main(["stroke", "--trans", "0.8", "--rot", "60", "--series", str(path)]) == 0
+    assert "peak_velocity" in capsys.readouterr().out
+    rows = list(csv.reader(path.open()))
+    assert rows[0] == ["t", "velocity", "thrust", "thrust_drag", "thrust_added_mass",
+                       "thrust_translational", "thrust_rotational", "foot_translational_velocity",
+                       "foot_rotational_velocity", "foot_angle"]
+    data = np.array(rows[1:], dtype=float)
+    res = model.simulate(0.8, 60.0)
+    assert data.shape == (model.steps + 1, 10)
+    np.testing.assert_allclose(data[:, 1], res.velocity)
+    np.testing.assert_allclose(data[:, 3] + data[:, 4], data[:, 2], atol=1e-12)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["stroke", "--trans", "0.4"], "the following arguments are required: --rot"),
+    (["stroke", "--trans", "x", "--rot", "1"], "argument --trans: invalid float value: 'x'"),
+    (["stroke", "--trans", "nan", "--rot", "1"], "trans must be finite (got nan)"),
+    (["stroke", "--trans", "0.4", "--rot", "1", "--phase", "2"], "must lie in [-1, 1] (got 2.0)"),
+    (["stroke", "--trans", "0.4", "--rot", "1", "--config", "/nonexistent.yaml"], "cannot read config file"),
+    (["wiggle"], "invalid choice: 'wiggle'"),
+])
+def test_bad_arguments_one_line_exit_2(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("frogswim: error: ") and message in err
+
+
+def test_console_script_exit_code():
+    proc = subprocess.run([sys.executable, "-m", "frog_env.cli", "stroke", "--trans", "1"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "--rot" in proc.stderr
+
+
+def test_import_does_not_pull_torch_or_sb3():
+    code = "import sys, frog_env; print([m for m in ('torch', 'stable_baselines3') if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_ci_runs_the_readme_test_command():
+    readme = (ROOT / "README.md").read_text()
+    block = re.search(r"## Quickstart.*?```bash\n(.*?)```", readme, re.S).group(1)
+    commands = [line for line in block.splitlines() if line.strip() and not line.startswith("#")]
+    assert len(commands) == 2
+    assert commands[1] in (ROOT / ".ci" / "run").read_text().splitlines()

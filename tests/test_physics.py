@@ -1,0 +1,174 @@
+"""The stroke physics (MODEL.md §2-4) against independent expectations."""
+import itertools
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from frog_env import hydrodynamics, kinematics
+
+
+def test_zero_stroke_follows_closed_form_quadratic_drag_decay(model):
+    """No foot motion: m_eff dv/dt = -k v|v|, so v = v0 / (1 + k v0 t / m_eff)."""
+    cfg = model.config
+    a, b, c, rho = cfg.foot.base_half_width, cfg.foot.tip_half_width, cfg.foot.length, cfg.fluid.density
+    # Feet broadside (theta = 90 deg), dragged at -v: 2 rho C_D v|v| int_0^c w dr.
+    k = 0.5 * rho * cfg.body.frontal_area * cfg.body.drag_coefficient \
+        + 2.0 * rho * cfg.foot.drag_coefficient * c * (a + b) / 2.0
+    # Body plus the feet's added mass rho pi I0 each, I0 = c (a^2 + ab + b^2) / 3.
+    m_eff = cfg.body.mass * (1 + cfg.body.added_mass_coefficient) \
+        + 2.0 * rho * np.pi * c * (a * a + a * b + b * b) / 3.0
+    v0 = 0.5
+    res = model.simulate(0.0, 0.0, v0=v0)
+    expected = v0 / (1.0 + k * v0 * res.t / m_eff)
+    np.testing.assert_allclose(res.velocity, expected, rtol=1e-8)
+    distance = m_eff / k * np.log(1.0 + k * v0 * cfg.stroke.duration / m_eff)
+    assert res.distance == pytest.approx(distance, rel=1e-8)
+    assert res.peak_velocity == v0 and res.peak_velocity_time == 0.0
+
+
+def _relative_error(value, reference):
+    return abs(value - reference) / (abs(reference) if reference != 0.0 else 1.0)
+
+
+@pytest.mark.parametrize("v0", [0.0, 0.5])
+def test_agrees_with_solve_ivp_dop853_over_the_stroke_box(model, v0):
+    """Corners and middle of trans x rot x phase: peak and glide within 1e-5 of DOP853."""
+    s = model.config.stroke
+    for ft, fr, fp in itertools.product((0.0, 0.5, 1.0), repeat=3):
+        stroke = (ft * s.max_translational_velocity, fr * s.max_rotational_velocity, fp - 0.5, v0)
+        res, ref = model.simulate(*stroke, series=False), model.simulate_reference(*stroke)
+        for key in ("peak_velocity", "glide_velocity", "distance"):
+            assert _relative_error(res[key], ref[key]) < 1e-5, (stroke, key, res[key], ref[key])
+
+
+def test_peak_is_located_between_samples(model):
+    """A stroke whose velocity peaks inside the stroke: the peak beats every sample and
+    matches the event-located peak of solve_ivp in value and time."""
+    res = model.simulate(0.8, 0.0)
+    ref = model.simulate_reference(0.8, 0.0)
+    assert 0.0 < ref["peak_velocity_time"] < model.config.stroke.duration
+    assert res.peak_velocity >= res.velocity.max()
+    assert _relative_error(res.peak_velocity, ref["peak_velocity"]) < 1e-7
+    assert res.peak_velocity_time == pytest.approx(ref["peak_velocity_time"], abs=1e-3 * model.config.stroke.duration)
+
+
+def test_thrust_components_add_up_exactly(model):
+    rng = np.random.default_rng(0)
+    res = model.simulate(rng.uniform(0, 0.8, 20), rng.uniform(0, 60, 20), rng.uniform(-0.5, 0.5, 20),
+                         rng.uniform(0, 0.6, 20))
+    scale = np.abs(res.thrust).max()
+    np.testing.assert_allclose(res.thrust_drag + res.thrust_added_mass, res.thrust, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(res.thrust_translational + res.thrust_rotational, res.thrust, rtol=0, atol=1e-12 * scale)
+    for a, b in (("drag", "added_mass"), ("translational", "rotational")):
+        np.testing.assert_allclose(res[f"impulse_{a}"] + res[f"impulse_{b}"], res.impulse_total, atol=1e-15)
+    np.testing.assert_allclose(res.impulse_first_half + res.impulse_second_half, res.impulse_total, atol=1e-15)
+
+
+def test_impulse_equals_momentum_change(model):
+    """Newton: m_body,eff (v_end - v0) = int (T + D) dt, with T including the feet's added mass."""
+    cfg = model.config
+    res = model.simulate(np.array([0.3, 0.8, 0.0]), np.array([50.0, 20.0, 60.0]), 0.1, 0.2)
+    inertia = cfg.body.mass * (1 + cfg.body.added_mass_coefficient)
+    np.testing.assert_allclose(inertia * (res.glide_velocity - 0.2),
+                               res.impulse_total + res.impulse_body_drag, rtol=1e-6)
+
+
+def test_blade_element_integral_is_exact_against_quadrature(model):
+    """int_0^c w q|q| dr split at the zero of q, against scipy.integrate.quad."""
+    a, b, c = 0.003, 0.012, 0.04
+    rng = np.random.default_rng(1)
+    for v_n, omega in zip(rng.uniform(-1, 1, 40), rng.uniform(-60, 60, 40)):
+        trans, rot = hydrodynamics.blade_element_drag(v_n, omega, 1.0, a, b, c, 1.0, 1.0)
+        w = lambda r: a + (b - a) * r / c
+        q = lambda r: r * omega + v_n
+        kink = [-v_n / omega] if 0 < -v_n / omega < c else None
+        total = quad(lambda r: w(r) * q(r) * abs(q(r)), 0, c, points=kink, epsabs=0, epsrel=1e-13)[0]
+        part_t = quad(lambda r: w(r) * v_n * abs(q(r)), 0, c, points=kink, epsabs=0, epsrel=1e-13)[0]
+        assert trans + rot == pytest.approx(total, rel=1e-10, abs=1e-16)
+        assert trans == pytest.approx(part_t, rel=1e-10, abs=1e-16)
+
+
+def test_sign_conventions():
+    a, b, c = 0.003, 0.012, 0.04
+    # A foot slower than the body (v_n < 0) gives negative translational drag.
+    trans, rot = hydrodynamics.blade_element_drag(-0.3, 0.0, 1.0, a, b, c, 1000.0, 2.0)
+    assert trans < 0 and rot == 0
+    # A foot moving aft through still water gives positive thrust.
+    assert hydrodynamics.blade_element_drag(0.3, 0.0, 1.0, a, b, c, 1000.0, 2.0)[0] > 0
+    # Rotation alone (the foot moving with the water, v_n = 0): rotational only, positive.
+    trans, rot = hydrodynamics.blade_element_drag(0.0, 20.0, 1.0, a, b, c, 1000.0, 2.0)
+    assert trans == 0 and rot > 0
+    # Added mass: the dv_n/dt term is translational, the omega terms rotational.
+    m11, m22, m61 = hydrodynamics.added_mass_coefficients(1.0, a, b, c, 1000.0)
+    assert hydrodynamics.added_mass_thrust(0.0, 0.1, 20.0, 300.0, m11, m22, m61)[0] == 0
+    assert hydrodynamics.added_mass_thrust(5.0, 0.0, 0.0, 0.0, m11, m22, m61)[1] == 0
+
+
+def test_pure_translation_has_no_rotational_thrust(model):
+    res = model.simulate(0.8, 0.0)
+    assert np.all(res.thrust_rotational == 0.0) and res.impulse_rotational == 0.0
+    assert np.all(res.foot_angle == np.pi / 2)
+
+
+def test_pure_rotation_translational_thrust_is_only_the_body_motion(model):
+    """With no foot translation, v_n = -v: the translational parts come from the body's own
+    velocity and acceleration alone, so they vanish at rest and oppose the motion after
+    (as seen by the foot: their sign is that of -sin(theta_f))."""
+    res = model.simulate(0.0, 60.0)
+    assert res.thrust_drag_translational[0] == 0.0
+    moving = res.velocity > 0
+    assert np.all(res.thrust_drag_translational[moving] * np.sin(res.foot_angle[moving]) < 0)
+    cfg = model.config
+    m11 = hydrodynamics.added_mass_coefficients(np.sin(res.foot_angle), cfg.foot.base_half_width,
+                                                cfg.foot.tip_half_width, cfg.foot.length, cfg.fluid.density)[0]
+    np.testing.assert_allclose(res.thrust_added_mass_translational, -2 * m11 * res.acceleration, atol=1e-14)
+
+
+def test_kinematics_match_the_specification(model):
+    duration = model.config.stroke.duration
+    t = np.linspace(0, duration, 1001)
+    v_t, dv_t, theta, omega, domega = kinematics.foot_kinematics(t, duration, 0.8, 60.0, np.pi * 0.2)
+    # Peaks where MODEL.md §2 puts them: translation at mid-stroke, rotation phase/pi later.
+    assert v_t.max() == pytest.approx(0.8) and t[np.argmax(v_t)] == pytest.approx(duration / 2)
+    assert omega.max() == pytest.approx(60.0, rel=1e-4)
+    assert t[np.argmax(omega)] == pytest.approx(duration * 0.7, abs=duration / 1000)
+    assert theta[np.argmax(omega)] == pytest.approx(np.pi / 2, abs=1e-3)  # broadside at peak rotation
+    assert v_t[0] / 0.8 == pytest.approx(1 / np.cosh(np.pi / 2) ** 2)  # 16 % at t = 0
+    # Exact derivatives against finite differences of the profiles.
+    np.testing.assert_allclose(dv_t[1:-1], np.gradient(v_t, t)[1:-1], rtol=1e-3, atol=1e-3)
+    np.testing.assert_allclose(omega[1:-1], np.gradient(theta, t)[1:-1], rtol=1e-3, atol=1e-3)
+    np.testing.assert_allclose(domega[1:-1], np.gradient(omega, t)[1:-1], rtol=1e-3, atol=1e-1)
+    # The translational amplitude is the integral of v_t over the infinite profile; over the
+    # stroke the tanh profile covers tanh(pi/2) of it.
+    travel = np.trapezoid(v_t, t)
+    assert travel == pytest.approx(kinematics.translational_amplitude(0.8, duration) * np.tanh(np.pi / 2), rel=1e-5)
+
+
+def test_batched_equals_one_at_a_time(model):
+    rng = np.random.default_rng(2)
+    strokes = [rng.uniform(0, 0.8, 100), rng.uniform(0, 60, 100), rng.uniform(-0.5, 0.5, 100), rng.uniform(0, 0.5, 100)]
+    batch = model.simulate(*strokes)
+    for i in range(0, 100, 7):
+        single = model.simulate(*(float(s[i]) for s in strokes))
+        assert single.summary() == batch.summary(i)
+        np.testing.assert_array_equal(single.velocity, batch.velocity[i])
+
+
+def test_broadcast_shapes(model):
+    res = model.simulate(np.linspace(0, 0.8, 3)[:, None], np.linspace(0, 60, 4)[None, :])
+    assert res.peak_velocity.shape == (3, 4) and res.thrust.shape == (3, 4, model.steps + 1)
+    assert res.summary((2, 1))["rot"] == 20.0 and res.summary((2, 1))["trans"] == 0.8
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(trans=float("nan"), rot=1.0), "trans must be finite (got nan)"),
+    (dict(trans=0.1, rot=np.array([1.0, np.inf])), "rot must be finite (got inf)"),
+    (dict(trans=0.1, rot=1.0, phase=1.5), "phase is a fraction of the stroke and must lie in [-1, 1] (got 1.5)"),
+    (dict(trans=0.1, rot=1.0, v0="fast"), "v0 must be a number or an array of numbers (got 'fast')"),
+    (dict(trans=np.zeros(3), rot=np.zeros(4)), "do not broadcast together: trans(3,), rot(4,)"),
+])
+def test_bad_stroke_inputs_are_named(model, kwargs, message):
+    with pytest.raises(ValueError) as err:
+        model.simulate(**kwargs)
+    assert message in str(err.value)
