@@ -27,7 +27,7 @@ def time_batched(model, trans, rot, repeats):
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        res = model.simulate(trans, rot, series=False)
+        res = model.simulate(trans, rot, series=False, work=False)
         times.append(time.perf_counter() - start)
     return statistics.median(times), res
 
@@ -39,7 +39,7 @@ def main():
     args = parser.parse_args()
     model = frog_env.load_model()
     trans, rot = sweep_grid(model, args.n)
-    model.simulate(trans, rot, series=False)  # compile (or load numba's cache) outside timing
+    model.simulate(trans, rot, series=False, work=False)  # compile (or load numba's cache) outside timing
 
     batched_before, res = time_batched(model, trans, rot, args.repeats)
     start = time.perf_counter()

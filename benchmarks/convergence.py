@@ -48,7 +48,7 @@ def main():
     print(f"{strokes.shape[1]} strokes; relative error against DOP853 rtol=1e-10")
     print(f"{'steps':>6} {'peak':>10} {'glide':>10}")
     for steps in STEP_COUNTS:
-        res = model.with_overrides({"numerics": {"steps": steps}}).simulate(*strokes, series=False)
+        res = model.with_overrides({"numerics": {"steps": steps}}).simulate(*strokes, series=False, work=False)
         print(f"{steps:>6} {relative_error(res.peak_velocity, peak_ref).max():10.2e} "
               f"{relative_error(res.glide_velocity, glide_ref).max():10.2e}")
 

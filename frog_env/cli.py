@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 from .config import ConfigError
-from .model import SERIES_FIELDS, SUMMARY_FIELDS, load_model
+from .model import SUMMARY_FIELDS, load_model
 
 EXIT_USAGE = 2
 SERIES_COLUMNS = ("t", "velocity", "thrust", "thrust_drag", "thrust_added_mass",
@@ -36,6 +36,8 @@ def stroke_json(summary: dict) -> dict:
     """One stroke's summaries as `frogswim stroke --json` prints them."""
     out = dict(summary)
     out["impulse"] = {part: summary[f"impulse_{part}"] for part in IMPULSE_PARTS}
+    if "joint_work" in summary:
+        out["joint_work_by_joint"] = {j: summary[f"joint_work_{j}"] for j in ("hip", "knee", "ankle")}
     return out
 
 
@@ -52,14 +54,15 @@ def _table(summary: dict) -> str:
               ("rot", "rad/s", "peak foot rotational velocity"),
               ("phase", "1", "rotation lag, fraction of the stroke"),
               ("v0", "m/s", "initial body velocity"))
-    rows = [(k, u, d) for k, u, d in inputs] + [(k, u, d) for k, (u, d) in SUMMARY_FIELDS.items()]
+    rows = list(inputs) + [(k, u, d) for k, (u, d) in SUMMARY_FIELDS.items() if k in summary]
     width = max(len(k) for k, _, _ in rows)
     return "\n".join(f"{k:<{width}}  {summary[k]:>12.6g}  {u:<6} {d}" for k, u, d in rows)
 
 
 def cmd_stroke(args) -> None:
     model = load_model(args.config)
-    res = model.simulate(args.trans, args.rot, args.phase, args.v0, series=bool(args.series))
+    res = model.simulate(args.trans, args.rot, args.phase, args.v0, series=bool(args.series),
+                         work=not args.no_work)
     summary = res.summary()
     if args.series:
         write_series(args.series, res)
@@ -78,6 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rot", type=float, required=True, help="peak foot rotational velocity, rad/s")
     p.add_argument("--phase", type=float, default=0.0, help="rotation lag, fraction of the stroke")
     p.add_argument("--v0", type=float, default=0.0, help="initial body velocity, m/s")
+    p.add_argument("--no-work", action="store_true",
+                   help="skip the leg's inverse dynamics (joint work, efficiency)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--series", metavar="FILE.csv", help="write the time series to a CSV file")
     p.set_defaults(func=cmd_stroke)

@@ -29,11 +29,19 @@ def _non_negative(x: float) -> bool:
     return x >= 0
 
 
-_RULE_TEXT = {_positive: "> 0", _non_negative: ">= 0"}
+def _finite(x: float) -> bool:
+    return True  # finiteness is checked for every number
+
+
+_RULE_TEXT = {_positive: "> 0", _non_negative: ">= 0", _finite: "finite"}
 
 
 def _number(rule, doc: str, kind: type = float):
     return field(metadata={"rule": rule, "doc": doc, "kind": kind})
+
+
+def _choice(choices: tuple[str, ...], doc: str):
+    return field(metadata={"choices": choices, "doc": doc})
 
 
 @dataclass(frozen=True)
@@ -42,8 +50,13 @@ class Section:
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
-            value, rule, kind = getattr(self, f.name), f.metadata["rule"], f.metadata["kind"]
-            where = f"{self._name}.{f.name}"
+            value, where = getattr(self, f.name), f"{self._name}.{f.name}"
+            if "choices" in f.metadata:
+                if value not in f.metadata["choices"]:
+                    raise ConfigError(f"{where} must be one of {', '.join(f.metadata['choices'])} "
+                                      f"(got {value!r})")
+                continue
+            rule, kind = f.metadata["rule"], f.metadata["kind"]
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ConfigError(f"{where} must be a number (got {value!r})")
             if kind is int and value != int(value):
@@ -88,6 +101,27 @@ class Stroke(Section):
     lateral_ratio: float = _number(_non_negative, "lambda = v_l / v_t")
 
 
+@dataclass(frozen=True)
+class Leg(Section):
+    """One hind leg (both are mirror images): thigh and shank cylinders, the foot's mass,
+    and where the leg sits and starts (MODEL.md §5). Positions are in the body frame, x
+    forward, y lateral (outward), relative to the hip unless named otherwise."""
+
+    _name = "leg"
+    thigh_length: float = _number(_positive, "m")
+    thigh_radius: float = _number(_positive, "m")
+    thigh_mass: float = _number(_non_negative, "kg")
+    shank_length: float = _number(_positive, "m")
+    shank_radius: float = _number(_positive, "m")
+    shank_mass: float = _number(_non_negative, "kg")
+    foot_mass: float = _number(_non_negative, "kg")
+    hip_lateral_offset: float = _number(_non_negative, "m, hip joint from the body midline")
+    ankle_start_forward: float = _number(_finite, "m, ankle ahead of the hip at t = 0")
+    ankle_start_lateral: float = _number(_finite, "m, ankle outward of the hip at t = 0")
+    segment_drag_coefficient: float = _number(_non_negative, "C_D of a cylinder in cross-flow")
+    segment_inertia: str = _choice(("textbook", "paper"), "cylinder inertia about its centre")
+
+
 def _even_steps(n: float) -> bool:
     return n >= 4 and n % 2 == 0
 
@@ -109,13 +143,15 @@ class Config:
     body: Body
     foot: Foot
     stroke: Stroke
+    leg: Leg
     numerics: Numerics
 
     def to_dict(self) -> dict[str, dict[str, float]]:
         return dataclasses.asdict(self)
 
 
-_SECTION_TYPES = {"fluid": Fluid, "body": Body, "foot": Foot, "stroke": Stroke, "numerics": Numerics}
+_SECTION_TYPES = {"fluid": Fluid, "body": Body, "foot": Foot, "stroke": Stroke, "leg": Leg,
+                  "numerics": Numerics}
 
 
 def default_config_path() -> Path:

@@ -19,14 +19,36 @@ import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import hydrodynamics, kinematics
+from . import hydrodynamics, kinematics, leg
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-foot_kinematics = _jit(kinematics.foot_kinematics)
-blade_element_drag = _jit(hydrodynamics.blade_element_drag)
-added_mass_coefficients = _jit(hydrodynamics.added_mass_coefficients)
-added_mass_thrust = _jit(hydrodynamics.added_mass_thrust)
-body_drag = _jit(hydrodynamics.body_drag)
+
+
+def _compiled(module) -> dict:
+    """numba builds of every function defined in `module`, calling one another compiled.
+
+    Each function is cloned over a shared namespace in which its module-level neighbours are
+    replaced by their compiled builds (numba resolves globals when it compiles, lazily).
+    """
+    namespace = dict(vars(module))
+    for name, func in vars(module).items():
+        if isinstance(func, types.FunctionType) and func.__module__ == module.__name__:
+            clone = types.FunctionType(func.__code__, namespace, name, func.__defaults__)
+            namespace[name] = _jit(clone)
+    return namespace
+
+
+_kinematics, _hydrodynamics, _leg = (_compiled(m) for m in (kinematics, hydrodynamics, leg))
+foot_kinematics = _kinematics["foot_kinematics"]
+blade_element_drag = _hydrodynamics["blade_element_drag"]
+added_mass_coefficients = _hydrodynamics["added_mass_coefficients"]
+added_mass_thrust = _hydrodynamics["added_mass_thrust"]
+body_drag = _hydrodynamics["body_drag"]
+foot_normal_load = _hydrodynamics["foot_normal_load"]
+cylinder_normal_load = _hydrodynamics["cylinder_normal_load"]
+ankle_path = _leg["ankle_path"]
+two_link_inverse_kinematics = _leg["two_link_inverse_kinematics"]
+joint_moments = _leg["joint_moments"]
 
 
 class Parameters(NamedTuple):
@@ -45,12 +67,32 @@ class Parameters(NamedTuple):
     lateral_ratio: float
 
 
+class LegParameters(NamedTuple):
+    """One leg, as the compiled kernel takes it (SI units; inertias about each centre)."""
+
+    thigh_mass: float
+    shank_mass: float
+    foot_mass: float
+    thigh_inertia: float
+    shank_inertia: float
+    foot_inertia: float
+    thigh_length: float
+    shank_length: float
+    foot_com: float  # distance of the foot's centre of mass from the ankle
+    thigh_radius: float
+    shank_radius: float
+    segment_drag_coefficient: float
+    ankle_start_forward: float
+    ankle_start_lateral: float
+
+
 # Time-series channels of the kernel's output, in order.
 CHANNELS = (
     "velocity", "acceleration", "displacement",
     "thrust_drag_translational", "thrust_drag_rotational",
     "thrust_added_mass_translational", "thrust_added_mass_rotational",
     "body_drag", "foot_translational_velocity", "foot_rotational_velocity", "foot_angle",
+    "joint_power_hip", "joint_power_knee", "joint_power_ankle",  # both legs; NaN without work
 )
 # Per-stroke summaries of the kernel's output, in order (units and meaning: frog_env.model).
 SUMMARIES = (
@@ -62,7 +104,12 @@ SUMMARIES = (
     "impulse_added_mass", "impulse_drag_translational", "impulse_drag_rotational",
     "impulse_added_mass_translational", "impulse_added_mass_rotational", "impulse_body_drag",
     "impulse_first_half", "impulse_second_half",
+    # Work (MODEL.md §5), both legs; NaN when simulated without work.
+    "com_work", "joint_work", "efficiency", "joint_work_hip", "joint_work_knee",
+    "joint_work_ankle", "joint_work_internal", "joint_work_external",
+    "joint_work_hydrodynamic", "leg_extension_max",
 )
+WORK_SUMMARIES = SUMMARIES[SUMMARIES.index("com_work"):]
 N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 
 
@@ -70,8 +117,9 @@ N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 def foot_state(t, trans, rot, phi, p):
     """The parts of the forces that depend on time only, not on the body's velocity.
 
-    Returns (v_t, dv_t/dt, theta_f, omega, sin(theta_f), m11, amass_rot) of MODEL.md §2-3,
-    amass_rot being the rotational added-mass thrust of both feet (Eq. 2's omega terms).
+    Returns (v_t, dv_t/dt, theta_f, omega, sin(theta_f), m11, amass_rot, domega/dt) of
+    MODEL.md §2-3, amass_rot being the rotational added-mass thrust of both feet (Eq. 2's
+    omega terms).
     """
     v_t, dv_t, theta, omega, domega = foot_kinematics(t, p.duration, trans, rot, phi)
     sin_theta = np.sin(theta)
@@ -79,7 +127,7 @@ def foot_state(t, trans, rot, phi, p):
         sin_theta, p.base_half_width, p.tip_half_width, p.foot_length, p.density)
     v_l = p.lateral_ratio * v_t  # §2 decision: v_l = lambda v_t
     _, amass_rot = added_mass_thrust(0.0, v_l, omega, domega, m11, m22, m61)
-    return v_t, dv_t, theta, omega, sin_theta, m11, amass_rot
+    return v_t, dv_t, theta, omega, sin_theta, m11, amass_rot, domega
 
 
 @_jit
@@ -117,7 +165,7 @@ def _parabolic_peak(y, k, h):
     return delta * h, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * delta
 
 
-def _integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
+def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work):
     """RK4 over `steps` equal steps for each stroke i of the 1-D inputs; see module doc."""
     n = trans.shape[0]
     h = p.duration / steps
@@ -126,10 +174,11 @@ def _integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
     for i in numba.prange(n):
         V, W, ph = trans[i], rot[i], phi[i]
         # The foot's state on the half-step grid: RK4's stages need it at t, t + h/2, t + h.
-        states = np.empty((2 * steps + 1, 7))
+        states = np.empty((2 * steps + 1, 8))
         for j in range(2 * steps + 1):
             states[j] = foot_state(0.5 * h * j, V, W, ph, p)
         thrust, drag, amass = np.empty(steps + 1), np.empty(steps + 1), np.empty(steps + 1)
+        velocity, acceleration = np.empty(steps + 1), np.empty(steps + 1)
         impulse = np.zeros(5)  # drag trans, drag rot, amass trans, amass rot, body drag
         v, x, t = v0[i], 0.0, 0.0
         f = forces(v, states[0], p)
@@ -137,6 +186,7 @@ def _integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
         impulse_first_half = 0.0
         for k in range(steps + 1):
             drag[k], amass[k] = f[1] + f[2], f[3] + f[4]
+            velocity[k], acceleration[k] = v, f[0]
             thrust[k] = drag[k] + amass[k]
             if keep_series:
                 series[i, 0, k], series[i, 1, k], series[i, 2, k] = v, f[0], x
@@ -170,7 +220,70 @@ def _integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
             v, f, t = v_next, f_next, t + h
         _write_summary(summary[i], p.duration, h, peak_v, peak_t, v, x, thrust, drag, amass,
                        impulse, impulse_first_half)
+        if with_work:
+            _write_work(summary[i], series[i, 11:14], h, V, states, velocity, acceleration, p, lp)
+        else:
+            summary[i, N_SUMMARY - len(WORK_SUMMARIES):] = np.nan
+            series[i, 11:14] = np.nan
     return summary, series
+
+
+@_jit
+def _write_work(out, joint_power, h, trans, states, velocity, acceleration, p, lp):
+    """Joint work of both legs by Simpson's rule over the samples, and COM work (§5); the
+    joint powers go to `joint_power` (3, steps + 1) unless it is empty."""
+    steps = velocity.shape[0] - 1
+    leg_params = (lp.thigh_mass, lp.shank_mass, lp.foot_mass, lp.thigh_inertia,
+                  lp.shank_inertia, lp.foot_inertia, lp.thigh_length, lp.shank_length, lp.foot_com)
+    by_joint, by_part = np.zeros(3), np.zeros(3)
+    extension_max = 0.0
+    for k in range(steps + 1):
+        weight = h / 3.0 * (1.0 if k == 0 or k == steps else (4.0 if k % 2 == 1 else 2.0))
+        v, a = velocity[k], acceleration[k]
+        v_t, dv_t, theta, omega, sin_theta = states[2 * k, 0], states[2 * k, 1], states[2 * k, 2], states[2 * k, 3], states[2 * k, 4]
+        domega = states[2 * k, 7]
+        px, py, vx, vy, ax, ay = ankle_path(k * h, p.duration, trans, p.lateral_ratio,
+                                            lp.ankle_start_forward, lp.ankle_start_lateral)
+        phi1, phi2, w1, w2, alpha1, alpha2, extension = two_link_inverse_kinematics(
+            px, py, vx, vy, ax, ay, lp.thigh_length, lp.shank_length)
+        extension_max = max(extension_max, extension)
+        n_foot, q_foot = foot_normal_load(v_t - v, omega, dv_t - a, domega, sin_theta,
+                                          p.base_half_width, p.tip_half_width, p.foot_length,
+                                          p.density, p.foot_drag_coefficient)
+        # Normal velocity and acceleration of each segment's proximal end (hip, knee),
+        # absolute: the body's motion along x plus the leg's own.
+        s1, c1, s2, c2 = np.sin(phi1), np.cos(phi1), np.sin(phi2), np.cos(phi2)
+        l1 = lp.thigh_length
+        knee_vx, knee_vy = v - l1 * w1 * s1, l1 * w1 * c1
+        knee_ax = a + l1 * (-alpha1 * s1 - w1 * w1 * c1)
+        knee_ay = l1 * (alpha1 * c1 - w1 * w1 * s1)
+        n_thigh, q_thigh = cylinder_normal_load(-v * s1, w1, -a * s1, alpha1, lp.thigh_radius,
+                                                l1, p.density, lp.segment_drag_coefficient)
+        n_shank, q_shank = cylinder_normal_load(
+            -knee_vx * s2 + knee_vy * c2, w2, -knee_ax * s2 + knee_ay * c2, alpha2,
+            lp.shank_radius, lp.shank_length, p.density, lp.segment_drag_coefficient)
+        parts = joint_moments(
+            a, (phi1, phi2, theta, w1, w2, omega, alpha1, alpha2, domega, px, py, ax, ay),
+            (n_foot, q_foot, n_thigh, q_thigh, n_shank, q_shank), leg_params)
+        rates = (w1, w2 - w1, omega - w2)  # hip, knee, ankle: distal minus proximal
+        for joint in range(3):
+            total = 0.0
+            for part in range(3):
+                power = 2.0 * parts[part][joint] * rates[joint]  # both legs
+                by_part[part] += weight * power
+                total += power
+            by_joint[joint] += weight * total
+            if joint_power.shape[1] > 0:
+                joint_power[joint, k] = total
+    joint_work = by_joint[0] + by_joint[1] + by_joint[2]
+    # COM work: mean net force on the body over the stroke times the distance covered.
+    com_work = (out[13] + out[22]) / p.duration * out[4]
+    j = N_SUMMARY - len(WORK_SUMMARIES)
+    out[j], out[j + 1] = com_work, joint_work
+    out[j + 2] = com_work / joint_work if joint_work > 0.0 else 0.0
+    out[j + 3], out[j + 4], out[j + 5] = by_joint[0], by_joint[1], by_joint[2]
+    out[j + 6], out[j + 7], out[j + 8] = by_part[0], by_part[1], by_part[2]
+    out[j + 9] = extension_max
 
 
 @_jit
@@ -212,10 +325,10 @@ _integrate_parallel = numba.njit(cache=True, nogil=True, error_model="numpy", pa
 PARALLEL_MIN_STROKES = 64
 
 
-def integrate_strokes(trans, rot, phi, v0, p, steps, keep_series):
+def integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work):
     """Summaries (n, N_SUMMARY) and series (n, N_CHANNELS, steps + 1 or 0) of n strokes."""
     kernel = _integrate_parallel if trans.shape[0] >= PARALLEL_MIN_STROKES else _integrate_serial
-    return kernel(trans, rot, phi, v0, p, steps, keep_series)
+    return kernel(trans, rot, phi, v0, p, lp, steps, keep_series, with_work)
 
 
 def reference_stroke(p, trans, rot, phi, v0, rtol=1e-10, atol=1e-13):

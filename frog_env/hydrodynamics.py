@@ -1,11 +1,41 @@
 """Hydrodynamic forces on the feet and the body (MODEL.md §3-4).
 
-Elementwise in every argument (scalars or broadcasting numpy arrays); compiled by numba for
-the integrator, so each function stands alone and uses only arithmetic and numpy ufuncs.
+Elementwise in every argument (scalars or broadcasting numpy arrays), using only arithmetic
+and numpy ufuncs, so that `frog_env.dynamics` can compile the same code with numba.
 Symbols: `v_n` net aft foot velocity (v_t - v), `omega` foot angular velocity, `sin_theta`
 the sine of the foot angle theta_f (computed once per instant by the caller), `a`, `b` foot half-widths at ankle and tip, `c` foot length, `rho` water density.
 """
 import numpy as np
+
+
+def abs_q_moments(v_n, omega, a, b, c):
+    """(J0, J1, J2) = int_0^c w(r) |q(r)| r^k dr, k = 0, 1, 2, exactly (MODEL.md §3).
+
+    q = v_n + r omega changes sign at most once on [0, c], at r* = -v_n/omega; the
+    polynomial antiderivatives are split there.
+    """
+    k = (b - a) / c  # dw/dr
+    q_base, q_tip = v_n, v_n + omega * c
+    # Length before the zero of q, clipped to [0, c]; where q keeps its sign over [0, c]
+    # (or omega = 0) any value in [0, c] gives the same integral.
+    span = q_base - q_tip
+    r_star = c * np.minimum(np.maximum(q_base / (span + (span == 0.0)), 0.0), 1.0)
+    lin = a * omega + k * v_n  # w q = a v_n + lin r + k omega r^2
+
+    def w_q_r0(r):  # int_0^r w q dr
+        return r * (a * v_n + r * (lin / 2.0 + r * k * omega / 3.0))
+
+    def w_q_r1(r):  # int_0^r w q r dr
+        return r * r * (a * v_n / 2.0 + r * (lin / 3.0 + r * k * omega / 4.0))
+
+    def w_q_r2(r):  # int_0^r w q r^2 dr
+        return r * r * r * (a * v_n / 3.0 + r * (lin / 4.0 + r * k * omega / 5.0))
+
+    s_base, s_tip = np.sign(q_base), np.sign(q_tip)
+    j0 = s_base * w_q_r0(r_star) + s_tip * (w_q_r0(c) - w_q_r0(r_star))
+    j1 = s_base * w_q_r1(r_star) + s_tip * (w_q_r1(c) - w_q_r1(r_star))
+    j2 = s_base * w_q_r2(r_star) + s_tip * (w_q_r2(c) - w_q_r2(r_star))
+    return j0, j1, j2
 
 
 def blade_element_drag(v_n, omega, sin_theta, a, b, c, rho, drag_coefficient):
@@ -13,28 +43,49 @@ def blade_element_drag(v_n, omega, sin_theta, a, b, c, rho, drag_coefficient):
 
     T = rho C_D sin(theta) int_0^c w(r) q|q| dr with q = r omega + v_n and w = a + (b-a) r/c;
     the parts are int w v_n |q| and int w r omega |q| (MODEL.md §3 decision), which add up
-    to T exactly. The integrals are exact: the sign of q changes at most once on the foot,
-    at r* = -v_n/omega, and the polynomial antiderivatives are split there.
+    to T exactly.
     """
-    k = (b - a) / c  # dw/dr
-    q_ankle, q_tip = v_n, v_n + omega * c
-    # Fraction of the foot before the zero of q, clipped to [0, 1]; where q keeps its sign
-    # over the foot (or omega = 0) any value in [0, 1] gives the same integral.
-    span = q_ankle - q_tip
-    r_star = c * np.minimum(np.maximum(q_ankle / (span + (span == 0.0)), 0.0), 1.0)
-    lin = a * omega + k * v_n
-
-    def w_q(r):  # int_0^r w q dr
-        return r * (a * v_n + r * (lin / 2.0 + r * k * omega / 3.0))
-
-    def w_r_q(r):  # int_0^r w r q dr
-        return r * r * (a * v_n / 2.0 + r * (lin / 3.0 + r * k * omega / 4.0))
-
-    s_ankle, s_tip = np.sign(q_ankle), np.sign(q_tip)
-    w_abs_q = s_ankle * w_q(r_star) + s_tip * (w_q(c) - w_q(r_star))  # int w |q| dr
-    w_r_abs_q = s_ankle * w_r_q(r_star) + s_tip * (w_r_q(c) - w_r_q(r_star))  # int w r |q| dr
+    j0, j1, _ = abs_q_moments(v_n, omega, a, b, c)
     scale = rho * drag_coefficient * sin_theta
-    return scale * v_n * w_abs_q, scale * omega * w_r_abs_q
+    return scale * v_n * j0, scale * omega * j1
+
+
+def foot_normal_load(v_n, omega, dv_n, domega, sin_theta, a, b, c, rho, drag_coefficient):
+    """Resultant (N, Q) of ONE foot's blade-element loads normal to the foot (MODEL.md §5).
+
+    N = rho C_D int w q|q| dr + (m11 dv_n/dt + m61 domega/dt) / sin(theta) and Q = the same
+    elementwise loads times r: the water pushes the foot with force -N along the foot's
+    normal (the direction its rotation moves the tip) and moment -Q about the ankle. N's aft
+    component N sin(theta) is the foot's thrust of Eq. 1 and Eq. 2 (the v_l omega m22 term,
+    zero unless lateral_ratio > 0, has no normal resultant here and is left out); Q / N is
+    the centre of pressure.
+    """
+    j0, j1, j2 = abs_q_moments(v_n, omega, a, b, c)
+    drag = rho * drag_coefficient
+    i0 = c * (a * a + a * b + b * b) / 3.0  # int w^2 dr
+    i1 = c * c * (a * a + 2.0 * a * b + 3.0 * b * b) / 12.0  # int r w^2 dr
+    k = (b - a) / c
+    i2 = c**3 * (a * a / 3.0 + a * k * c / 2.0 + k * k * c * c / 5.0)  # int r^2 w^2 dr
+    am_trans, am_rot = rho * np.pi * sin_theta * dv_n, rho * 0.5 * np.pi * domega
+    force = drag * (v_n * j0 + omega * j1) + am_trans * i0 + am_rot * i1
+    moment = drag * (v_n * j1 + omega * j2) + am_trans * i1 + am_rot * i2
+    return force, moment
+
+
+def cylinder_normal_load(u_base, omega, a_base, alpha, radius, length, rho, drag_coefficient):
+    """Resultant (N, Q) of the water's resistance on a leg segment (MODEL.md §5).
+
+    A cylinder in cross-flow whose normal velocity is u_base + s omega and normal
+    acceleration a_base + s alpha at distance s from its proximal joint: drag per length
+    (1/2) rho C_D (2 r) u|u| plus added mass per length rho pi r^2 (normal acceleration).
+    The water pushes the segment with -N along its normal and moment -Q about the joint.
+    """
+    j0, j1, j2 = abs_q_moments(u_base, omega, 1.0, 1.0, length)
+    drag = rho * drag_coefficient * radius
+    added = rho * np.pi * radius * radius
+    force = drag * (u_base * j0 + omega * j1) + added * (a_base * length + alpha * length**2 / 2.0)
+    moment = drag * (u_base * j1 + omega * j2) + added * (a_base * length**2 / 2.0 + alpha * length**3 / 3.0)
+    return force, moment
 
 
 def added_mass_coefficients(sin_theta, a, b, c, rho):

@@ -13,6 +13,7 @@ import numpy as np
 
 from . import dynamics
 from .config import Config, load_config
+from .leg import cylinder_inertia
 
 # Per-stroke summaries (batch shape): name -> unit, description.
 SUMMARY_FIELDS = {
@@ -41,7 +42,18 @@ SUMMARY_FIELDS = {
     "impulse_body_drag": ("N s", "of the body drag D (negative while moving forward)"),
     "impulse_first_half": ("N s", "of the total thrust over the first half of the stroke"),
     "impulse_second_half": ("N s", "of the total thrust over the second half of the stroke"),
+    "com_work": ("J", "mean net force on the body (thrust + body drag) times distance"),
+    "joint_work": ("J", "net work of hip, knee and ankle of both legs"),
+    "efficiency": ("1", "com_work / joint_work; 0 when joint_work <= 0"),
+    "joint_work_hip": ("J", "net work at both hips"),
+    "joint_work_knee": ("J", "net work at both knees"),
+    "joint_work_ankle": ("J", "net work at both ankles"),
+    "joint_work_internal": ("J", "share of joint_work moving the segments' own inertia"),
+    "joint_work_external": ("J", "share against the water's load on the feet"),
+    "joint_work_hydrodynamic": ("J", "share against drag and added mass of thigh and shank"),
+    "leg_extension_max": ("1", "largest hip-ankle distance over thigh + shank (< 1)"),
 }
+WORK_FIELDS = dynamics.WORK_SUMMARIES
 # Time series (batch shape + (steps + 1,)).
 SERIES_FIELDS = {
     "velocity": ("m/s", "body velocity v"),
@@ -60,6 +72,9 @@ SERIES_FIELDS = {
     "foot_translational_velocity": ("m/s", "v_t, aft"),
     "foot_rotational_velocity": ("rad/s", "omega"),
     "foot_angle": ("rad", "theta_f from the body midline"),
+    "joint_power_hip": ("W", "power at both hips (with work=True)"),
+    "joint_power_knee": ("W", "power at both knees (with work=True)"),
+    "joint_power_ankle": ("W", "power at both ankles (with work=True)"),
 }
 
 assert tuple(SUMMARY_FIELDS) == dynamics.SUMMARIES, "the kernel writes SUMMARY_FIELDS in order"
@@ -77,11 +92,14 @@ class StrokeResult:
     INPUTS = ("trans", "rot", "phase", "v0")
 
     def __init__(self, inputs: np.ndarray, summary: np.ndarray, t: np.ndarray,
-                 shape: tuple, series: dict[str, np.ndarray] | None):
+                 shape: tuple, series: dict[str, np.ndarray] | None, with_work: bool):
         self._inputs, self._summary = inputs, summary  # (4, n) and (n, len(SUMMARY_FIELDS))
         self.t, self.shape, self._series = t, shape, series or {}
+        self.with_work = with_work
 
     def __getattr__(self, name):
+        if name in WORK_FIELDS and not self.with_work:
+            raise AttributeError(f"{name} is computed only by simulate(..., work=True)")
         if name in _SUMMARY_INDEX:
             return self._summary[:, _SUMMARY_INDEX[name]].reshape(self.shape)
         if name in _INPUT_INDEX:
@@ -92,15 +110,22 @@ class StrokeResult:
 
     __getitem__ = __getattr__
 
+    def _summary_names(self):
+        return SUMMARY_FIELDS if self.with_work else [n for n in SUMMARY_FIELDS if n not in WORK_FIELDS]
+
     def keys(self) -> list[str]:
-        return ["t", *self.INPUTS, *SUMMARY_FIELDS, *self._series]
+        return ["t", *self.INPUTS, *self._summary_names(), *self._series]
 
     def summary(self, index=()) -> dict[str, float]:
         """Inputs and summaries of one stroke (index into the batch shape) as plain floats."""
         index = index if isinstance(index, tuple) else (index,)
         flat = int(np.ravel_multi_index(index, self.shape)) if self.shape else 0
-        return {**dict(zip(self.INPUTS, self._inputs[:, flat].tolist())),
-                **dict(zip(SUMMARY_FIELDS, self._summary[flat].tolist()))}
+        out = dict(zip(self.INPUTS, self._inputs[:, flat].tolist()))
+        out.update(zip(SUMMARY_FIELDS, self._summary[flat].tolist()))
+        if not self.with_work:
+            for name in WORK_FIELDS:
+                del out[name]
+        return out
 
 
 _SUMMARY_INDEX = {name: j for j, name in enumerate(SUMMARY_FIELDS)}
@@ -156,6 +181,7 @@ class FrogModel:
             duration=config.stroke.duration,
             lateral_ratio=config.stroke.lateral_ratio,
         )
+        self.leg_params = _leg_parameters(config)
         self.steps = config.numerics.steps
         self.t = np.linspace(0.0, config.stroke.duration, self.steps + 1)
 
@@ -163,7 +189,8 @@ class FrogModel:
         """A new model whose configuration is this one's with `overrides` merged over it."""
         return FrogModel(load_config(overrides, base=self.config))
 
-    def simulate(self, trans, rot, phase=0.0, v0=0.0, series: bool = True) -> StrokeResult:
+    def simulate(self, trans, rot, phase=0.0, v0=0.0, series: bool = True,
+                 work: bool = True) -> StrokeResult:
         """Simulate power strokes from their peak foot velocities.
 
         trans: peak aft foot translational velocity V_t (m/s); rot: peak foot angular
@@ -171,16 +198,39 @@ class FrogModel:
         as a fraction of the stroke (phi = pi * phase, in [-1, 1]); v0: the body's velocity at
         the start of the stroke (m/s). Scalars or arrays that broadcast together; the result's
         summaries have the broadcast shape, its time series one more (time) axis. With
-        ``series=False`` only the summaries are kept (faster for large sweeps and the env).
+        ``series=False`` only the summaries are kept (faster for large sweeps and the env);
+        ``work=False`` skips the leg's inverse dynamics (MODEL.md §5: joint work, COM work,
+        efficiency), which also lifts the requirement that the ankle path stays within reach.
         """
         inputs, shape = _stroke_inputs(trans, rot, phase, v0)
         summary, series_out = dynamics.integrate_strokes(
-            inputs[0], inputs[1], np.pi * inputs[2], inputs[3], self.params, self.steps, series)
+            inputs[0], inputs[1], np.pi * inputs[2], inputs[3], self.params, self.leg_params,
+            self.steps, series, work)
+        if work:
+            self._check_reach(inputs, summary[:, _SUMMARY_INDEX["leg_extension_max"]])
         channels = None
         if series:
             channels = _derived_series({name: series_out[:, j].reshape(shape + (-1,))
-                                        for j, name in enumerate(dynamics.CHANNELS)})
-        return StrokeResult(inputs, summary, self.t, shape, channels)
+                                        for j, name in enumerate(dynamics.CHANNELS)
+                                        if work or not name.startswith("joint_power")})
+        return StrokeResult(inputs, summary, self.t, shape, channels, work)
+
+    def _check_reach(self, inputs, extension):
+        beyond = np.flatnonzero(~(extension < 1.0))
+        if beyond.size:
+            i = beyond[0]
+            leg = self.config.leg
+            raise ValueError(
+                f"stroke trans={inputs[0, i]:g} m/s, rot={inputs[1, i]:g} rad/s, "
+                f"phase={inputs[2, i]:g}: the ankle path leaves the leg's reach "
+                f"(thigh + shank = {leg.thigh_length + leg.shank_length:g} m; the ankle "
+                f"travels {self.ankle_travel(inputs[0, i]):g} m aft from "
+                f"({leg.ankle_start_forward:g}, {leg.ankle_start_lateral:g}) m of the hip). "
+                f"Shorten the stroke, lengthen the leg, or simulate with work=False.")
+
+    def ankle_travel(self, trans):
+        """Aft travel of the ankle over the stroke, A_t tanh(pi/2) (MODEL.md §2), m."""
+        return 2.0 * self.config.stroke.duration * trans / np.pi * np.tanh(np.pi / 2)
 
     def simulate_reference(self, trans: float, rot: float, phase: float = 0.0, v0: float = 0.0,
                            rtol: float = 1e-10) -> dict[str, float]:
@@ -199,6 +249,24 @@ def _derived_series(ch: dict) -> dict:
     out.update(thrust=dt + dr + at + ar, thrust_drag=dt + dr, thrust_added_mass=at + ar,
                thrust_translational=dt + at, thrust_rotational=dr + ar)
     return out
+
+
+def _leg_parameters(config: Config) -> dynamics.LegParameters:
+    leg, foot = config.leg, config.foot
+    paper = leg.segment_inertia == "paper"
+    a, b, c = foot.base_half_width, foot.tip_half_width, foot.length
+    # The foot is a uniform trapezoidal plate rotating about the ankle, in its own plane.
+    area, first, second = c * (a + b) / 2.0, c * c * (a + 2 * b) / 6.0, c**3 * (a + 3 * b) / 12.0
+    foot_com = first / area
+    return dynamics.LegParameters(
+        thigh_mass=leg.thigh_mass, shank_mass=leg.shank_mass, foot_mass=leg.foot_mass,
+        thigh_inertia=cylinder_inertia(leg.thigh_mass, leg.thigh_length, leg.thigh_radius, paper),
+        shank_inertia=cylinder_inertia(leg.shank_mass, leg.shank_length, leg.shank_radius, paper),
+        foot_inertia=leg.foot_mass * (second / area - foot_com**2),
+        thigh_length=leg.thigh_length, shank_length=leg.shank_length, foot_com=foot_com,
+        thigh_radius=leg.thigh_radius, shank_radius=leg.shank_radius,
+        segment_drag_coefficient=leg.segment_drag_coefficient,
+        ankle_start_forward=leg.ankle_start_forward, ankle_start_lateral=leg.ankle_start_lateral)
 
 
 def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:

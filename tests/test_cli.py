@@ -24,6 +24,8 @@ def test_stroke_json_matches_the_api(model, capsys):
     assert out["impulse"] == {p: res[f"impulse_{p}"] for p in
                               ("total", "translational", "rotational", "drag", "added_mass")}
     assert out["peak_negative_thrust"] >= 0
+    assert out["com_work"] == res["com_work"] and out["efficiency"] == res["efficiency"]
+    assert out["joint_work"] == pytest.approx(sum(out["joint_work_by_joint"].values()), rel=1e-12)
 
 
 def test_stroke_series_csv(model, tmp_path, capsys):

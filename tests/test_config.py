@@ -12,6 +12,9 @@ def test_defaults_load_and_are_physical():
     assert cfg.body.mass == 0.0255 and cfg.fluid.density == 1000.0
     assert cfg.stroke.max_translational_velocity == 0.8 and cfg.stroke.max_rotational_velocity == 60.0
     assert cfg.foot.tip_half_width > cfg.foot.base_half_width > 0
+    # Legs and feet are about 11 % of body mass (MODEL.md §1).
+    legs = 2 * (cfg.leg.thigh_mass + cfg.leg.shank_mass + cfg.leg.foot_mass)
+    assert legs / cfg.body.mass == pytest.approx(0.11, abs=0.01)
 
 
 def test_partial_file_is_merged_over_defaults(tmp_path):
@@ -47,6 +50,11 @@ def test_mapping_and_overrides(model):
     ({"foot": {"length": math.inf}}, "foot.length must be finite (got inf)"),
     ({"foot": {"length": "long"}}, "foot.length must be a number (got 'long')"),
     ({"foot": {"length": True}}, "foot.length must be a number (got True)"),
+    ({"leg": {"thigh_length": 0}}, "leg.thigh_length must be > 0 (got 0)"),
+    ({"leg": {"foot_mass": -0.001}}, "leg.foot_mass must be >= 0 (got -0.001)"),
+    ({"leg": {"segment_drag_coefficient": -1}}, "leg.segment_drag_coefficient must be >= 0 (got -1)"),
+    ({"leg": {"ankle_start_lateral": math.nan}}, "leg.ankle_start_lateral must be finite (got nan)"),
+    ({"leg": {"segment_inertia": "guess"}}, "leg.segment_inertia must be one of textbook, paper (got 'guess')"),
     ({"numerics": {"steps": 101}}, "numerics.steps must be an even integer >= 4 (got 101)"),
     ({"numerics": {"steps": 100.5}}, "numerics.steps must be an integer (got 100.5)"),
     ({"foot": {"lenght": 0.03}}, "unknown config key 'foot.lenght'"),

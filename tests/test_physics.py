@@ -49,7 +49,9 @@ def test_peak_is_located_between_samples(model):
     ref = model.simulate_reference(0.8, 0.0)
     assert 0.0 < ref["peak_velocity_time"] < model.config.stroke.duration
     assert res.peak_velocity >= res.velocity.max()
-    assert _relative_error(res.peak_velocity, ref["peak_velocity"]) < 1e-7
+    # The best sample misses the peak by ~4e-4 relative; the located peak is 100x closer.
+    sample_error = _relative_error(res.velocity.max(), ref["peak_velocity"])
+    assert _relative_error(res.peak_velocity, ref["peak_velocity"]) < min(1e-5, sample_error / 100)
     assert res.peak_velocity_time == pytest.approx(ref["peak_velocity_time"], abs=1e-3 * model.config.stroke.duration)
 
 

@@ -8,28 +8,50 @@ fluid:
 body:
   mass: 0.0255                 # 25.5 g, mean adult male (MODEL.md §1)
   # Ellipse of 2.8 cm x 1.8 cm (body width x depth of a 6.1 cm SVL frog): pi/4 * 2.8 * 1.8 cm^2.
-  frontal_area: 4.0e-4
+  frontal_area: 2.0e-4
   drag_coefficient: 0.14       # C_D,body (MODEL.md §1)
   added_mass_coefficient: 0.2  # C_amass (MODEL.md §1)
 
 foot:
   # Half-widths (mid-axis to edge, MODEL.md §1 decision) of the webbed foot: narrow at the
   # ankle, a spread web of ~2.4 cm at the toe tips.
-  base_half_width: 0.003
-  tip_half_width: 0.012
+  base_half_width: 0.0038
+  tip_half_width: 0.0158
   # Largest tip speed c*W_r,max = 2.3 m/s at W_r,max = 60 rad/s (MODEL.md §2): c = 2.3/60.
-  length: 0.0383
+  length: 0.0348
   drag_coefficient: 2.0        # C_D of a flat plate, top of the paper's 1.1-2.0 range
 
 stroke:
   # Power stroke of a fast kick; with V_t,max = 0.8 m/s it gives an aft foot travel
   # A_t = 2 t V_t / pi = 6.1 cm, about the length of the extending leg.
-  duration: 0.12
+  duration: 0.0584
   max_translational_velocity: 0.8   # V_t,max, the largest measured in live frogs (MODEL.md §2)
   max_rotational_velocity: 60.0     # W_r,max, likewise
   lateral_ratio: 0.0                # lambda = v_l / v_t (MODEL.md §2 decision: 0, as the paper)
 
+leg:
+  # Both legs with feet are about 11 % of body mass (MODEL.md §1): 2.8 g, 1.4 g a leg, split
+  # thigh : shank : foot = 0.8 : 0.4 : 0.2 g (the thigh carries most of the muscle).
+  # Segment lengths: each about 0.43 of the 6.1 cm snout-vent length (an estimate from
+  # Xenopus body proportions); radii from the masses at a tissue density of 1050 kg/m^3.
+  thigh_length: 0.026
+  thigh_radius: 0.0030
+  thigh_mass: 0.0008
+  shank_length: 0.026
+  shank_radius: 0.0022
+  shank_mass: 0.0004
+  foot_mass: 0.0002
+  hip_lateral_offset: 0.006       # half the pelvis width
+  # Leg flexed at the start of the power stroke: ankle level with the hip, 2 cm out.
+  ankle_start_forward: 0.0
+  ankle_start_lateral: 0.020
+  segment_drag_coefficient: 1.2   # circular cylinder in cross-flow, Re ~ 1e3-1e4
+  # Inertia of a cylinder about its centre: "textbook" m (l^2/12 + r^2/4) (MODEL.md §5
+  # decision) or "paper", Richards (2008) Appendix B: m (l^2/16 + r^2/12).
+  segment_inertia: textbook
+
 numerics:
-  # Fixed RK4 steps per power stroke: the convergence study
-  # (python benchmarks/convergence.py) shows 2e-6 worst relative error against DOP853 at 100 (1.2e-5 at 64).
-  steps: 100
+  # Fixed RK4 steps per power stroke. The convergence study (python benchmarks/convergence.py)
+  # gives a worst relative error of peak and glide velocity against DOP853 of 1.2e-6 at 64
+  # steps (3.7e-6 at 48): 8x inside the 1e-5 target.
+  steps: 64

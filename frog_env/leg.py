@@ -1,0 +1,133 @@
+"""Inverse dynamics of the hind leg: joint moments, power and work (MODEL.md §5).
+
+Planar, in the body frame (x forward, y outward from the midline, origin at the hip; the
+body translates along x and does not turn). The leg is a chain hip -> thigh -> knee ->
+shank -> ankle -> foot. Segment angles are measured like the foot angle theta_f, from the
++x axis towards +y, so the foot's axis is (cos theta_f, sin theta_f) and 90 deg is broadside.
+Both legs are mirror images; each function here is for one leg.
+
+Elementwise (scalars or broadcasting arrays, arithmetic and numpy ufuncs only), so that
+`frog_env.dynamics` can compile the same code with numba.
+"""
+import numpy as np
+
+
+def ankle_path(t, duration, trans, lateral_ratio, start_forward, start_lateral):
+    """Ankle position, velocity, acceleration relative to the hip (MODEL.md §2, §5 decision).
+
+    The ankle follows the foot's translation: aft travel so far d(t) = (A_t/2)(tanh u +
+    tanh(pi/2)), d' = v_t; outward by lateral_ratio * d. Returns (px, py, vx, vy, ax, ay).
+    """
+    rate = np.pi / duration
+    u = rate * (t - 0.5 * duration)
+    tanh_u = np.tanh(u)
+    sech2_u = 1.0 - tanh_u * tanh_u
+    travel = duration * trans / np.pi * (tanh_u + np.tanh(0.5 * np.pi))  # A_t/2 = t_ps V_t / pi
+    v_t = trans * sech2_u
+    dv_t = -2.0 * rate * trans * sech2_u * tanh_u
+    return (start_forward - travel, start_lateral + lateral_ratio * travel,
+            -v_t, lateral_ratio * v_t, -dv_t, lateral_ratio * dv_t)
+
+
+def two_link_inverse_kinematics(px, py, vx, vy, ax, ay, thigh_length, shank_length):
+    """Thigh and shank angles, angular velocities and accelerations that put the ankle at
+    (px, py) with velocity (vx, vy) and acceleration (ax, ay) (MODEL.md §5 decision).
+
+    Of the two solutions the knee is taken on the outer side (a frog's knee points out).
+    Returns (phi1, phi2, w1, w2, alpha1, alpha2, extension); `extension` is the hip-ankle
+    distance over the leg's reach, thigh + shank: the chain is singular at 1 and the
+    solution is only valid below it.
+    """
+    l1, l2 = thigh_length, shank_length
+    dist2 = px * px + py * py
+    cos_knee = np.minimum(np.maximum((dist2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
+    knee = np.arccos(cos_knee)  # in [0, pi]: knee outward
+    phi1 = np.arctan2(py, px) - np.arctan2(l2 * np.sin(knee), l1 + l2 * cos_knee)
+    phi2 = phi1 + knee
+    c1, s1, c2, s2 = np.cos(phi1), np.sin(phi1), np.cos(phi2), np.sin(phi2)
+    det = l1 * l2 * np.sin(knee)  # of the Jacobian d(px, py)/d(phi1, phi2)
+    w1 = l2 * (c2 * vx + s2 * vy) / det
+    w2 = -l1 * (c1 * vx + s1 * vy) / det
+    # p'' = J alpha - (l1 w1^2 e1 + l2 w2^2 e2): solve for alpha with the same inverse.
+    bx = ax + l1 * w1 * w1 * c1 + l2 * w2 * w2 * c2
+    by = ay + l1 * w1 * w1 * s1 + l2 * w2 * w2 * s2
+    alpha1 = l2 * (c2 * bx + s2 * by) / det
+    alpha2 = -l1 * (c1 * bx + s1 * by) / det
+    return phi1, phi2, w1, w2, alpha1, alpha2, np.sqrt(dist2) / (l1 + l2)
+
+
+def cylinder_inertia(mass, length, radius, paper_formula):
+    """Moment of inertia of a solid cylinder about a transverse axis through its centre:
+    m (l^2/12 + r^2/4) (MODEL.md §5 decision), or Richards (2008) Appendix B's
+    m (l^2/16 + r^2/12) when `paper_formula` (its parallel-axis term is added by the chain)."""
+    if paper_formula:
+        return mass * (length * length / 16.0 + radius * radius / 12.0)
+    return mass * (length * length / 12.0 + radius * radius / 4.0)
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+def joint_moments(body_acceleration, kin, loads, leg):
+    """Moments at hip, knee and ankle of one leg, split (internal, external, hydrodynamic).
+
+    Planar Newton-Euler of the chain in closed form: the moment the proximal side applies at
+    joint j balances, about j, the rate of change of angular momentum of every segment
+    distal to j (I_i alpha_i + (G_i - p_j) x m_i a_i, absolute accelerations, the body's
+    included) less the moments of the water's loads on them (MODEL.md §5):
+    internal = segment inertia; external = the foot's blade-element load at the ankle;
+    hydrodynamic = drag and added mass of thigh and shank.
+
+    kin: (phi1, phi2, theta, w1, w2, omega, alpha1, alpha2, domega, px, py, ax, ay), the
+    segment angles and rates (foot: theta_f, omega, domega) and the ankle's position and
+    acceleration relative to the hip. loads: (N_foot, Q_foot, N_thigh, Q_thigh, N_shank,
+    Q_shank) as returned by `foot_normal_load` and `cylinder_normal_load`. leg: (m1, m2, m3,
+    I1, I2, I3, l1, l2, foot_com), masses and central inertias of thigh, shank and foot, and
+    the foot's centre of mass along its axis.
+    Returns ((hip, knee, ankle) internal, (...) external, (...) hydrodynamic).
+    """
+    phi1, phi2, theta, w1, w2, omega, alpha1, alpha2, domega, px, py, apx, apy = kin
+    n_foot, q_foot, n_thigh, q_thigh, n_shank, q_shank = loads
+    m1, m2, m3, inertia1, inertia2, inertia3, l1, l2, r3 = leg
+    c1, s1, c2, s2, c3, s3 = np.cos(phi1), np.sin(phi1), np.cos(phi2), np.sin(phi2), np.cos(theta), np.sin(theta)
+    kx, ky = l1 * c1, l1 * s1  # knee
+    # Absolute accelerations of the knee and of each centre of mass.
+    akx = body_acceleration + l1 * (-alpha1 * s1 - w1 * w1 * c1)
+    aky = l1 * (alpha1 * c1 - w1 * w1 * s1)
+    g1x, g1y = 0.5 * kx, 0.5 * ky
+    a1x = body_acceleration + 0.5 * l1 * (-alpha1 * s1 - w1 * w1 * c1)
+    a1y = 0.5 * l1 * (alpha1 * c1 - w1 * w1 * s1)
+    g2x, g2y = kx + 0.5 * l2 * c2, ky + 0.5 * l2 * s2
+    a2x = akx + 0.5 * l2 * (-alpha2 * s2 - w2 * w2 * c2)
+    a2y = aky + 0.5 * l2 * (alpha2 * c2 - w2 * w2 * s2)
+    g3x, g3y = px + r3 * c3, py + r3 * s3
+    a3x = body_acceleration + apx + r3 * (-domega * s3 - omega * omega * c3)
+    a3y = apy + r3 * (domega * c3 - omega * omega * s3)
+
+    def inertial(i, ox, oy):  # rate of change of angular momentum of segment i about (ox, oy)
+        if i == 1:
+            return inertia1 * alpha1 + m1 * _cross(g1x - ox, g1y - oy, a1x, a1y)
+        if i == 2:
+            return inertia2 * alpha2 + m2 * _cross(g2x - ox, g2y - oy, a2x, a2y)
+        return inertia3 * domega + m3 * _cross(g3x - ox, g3y - oy, a3x, a3y)
+
+    # The water's force on a segment is -N along its normal (-sin phi, cos phi), applied at
+    # its proximal joint together with the moment -Q; its moment about (ox, oy) is:
+    def water(n, q, phi_cos, phi_sin, jx, jy, ox, oy):
+        return -q + _cross(jx - ox, jy - oy, n * phi_sin, -n * phi_cos)
+
+    internal_ankle = inertial(3, px, py)
+    internal_knee = inertial(3, kx, ky) + inertial(2, kx, ky)
+    internal_hip = inertial(3, 0.0, 0.0) + inertial(2, 0.0, 0.0) + inertial(1, 0.0, 0.0)
+    # The moments balance the water's: M_joint + M_water = dL/dt.
+    external_ankle = -water(n_foot, q_foot, c3, s3, px, py, px, py)
+    external_knee = -water(n_foot, q_foot, c3, s3, px, py, kx, ky)
+    external_hip = -water(n_foot, q_foot, c3, s3, px, py, 0.0, 0.0)
+    hydro_knee = -water(n_shank, q_shank, c2, s2, kx, ky, kx, ky)
+    hydro_hip = (-water(n_shank, q_shank, c2, s2, kx, ky, 0.0, 0.0)
+                 - water(n_thigh, q_thigh, c1, s1, 0.0, 0.0, 0.0, 0.0))
+    hydro_ankle = 0.0 * hydro_knee  # no segment distal to the ankle but the foot (same shape)
+    return ((internal_hip, internal_knee, internal_ankle),
+            (external_hip, external_knee, external_ankle),
+            (hydro_hip, hydro_knee, hydro_ankle))
