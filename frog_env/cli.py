@@ -1,6 +1,7 @@
 """`frogswim`: the command line of frog_env.
 
     frogswim stroke --trans 0.8 --rot 60 [--phase 0.2] [--v0 0] [--json] [--series s.csv]
+    frogswim animate --trans 0.8 --rot 60 [--phase 0.2] --out stroke.gif
 
 Bad arguments print one line, ``frogswim: error: ...``, and exit with code 2.
 """
@@ -72,6 +73,17 @@ def cmd_stroke(args) -> None:
         print(_table(summary))
 
 
+def cmd_animate(args) -> None:
+    from .rendering import save_animation, stroke_frames
+
+    if args.frames < 2:
+        raise UsageError(f"--frames must be >= 2 (got {args.frames})")
+    model = load_model(args.config)
+    model.simulate(args.trans, args.rot, args.phase)  # validates the stroke (and its reach)
+    save_animation(stroke_frames(model, args.trans, args.rot, args.phase, args.frames), args.out)
+    print(f"wrote {args.out} ({args.frames} frames)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="frogswim", description="Anuran swimming model of Richards (2008).")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -86,6 +98,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--series", metavar="FILE.csv", help="write the time series to a CSV file")
     p.set_defaults(func=cmd_stroke)
+
+    p = sub.add_parser("animate", help="top view of the frog through one stroke, as a GIF")
+    p.add_argument("--config", help="YAML file merged over configs/xenopus.yaml")
+    p.add_argument("--trans", type=float, required=True, help="peak foot translational velocity, m/s")
+    p.add_argument("--rot", type=float, required=True, help="peak foot rotational velocity, rad/s")
+    p.add_argument("--phase", type=float, default=0.0, help="rotation lag, fraction of the stroke")
+    p.add_argument("--frames", type=int, default=24, help="frames through the stroke")
+    p.add_argument("--out", required=True, help="output GIF file")
+    p.set_defaults(func=cmd_animate)
     return parser
 
 

@@ -78,6 +78,7 @@ class Fluid(Section):
 class Body(Section):
     _name = "body"
     mass: float = _number(_positive, "m, kg")
+    length: float = _number(_positive, "snout-vent length, m (drawing and body lengths/s)")
     frontal_area: float = _number(_positive, "A, m^2")
     drag_coefficient: float = _number(_non_negative, "C_D,body")
     added_mass_coefficient: float = _number(_non_negative, "C_amass")

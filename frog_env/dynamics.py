@@ -40,6 +40,7 @@ def _compiled(module) -> dict:
 
 _kinematics, _hydrodynamics, _leg = (_compiled(m) for m in (kinematics, hydrodynamics, leg))
 foot_kinematics = _kinematics["foot_kinematics"]
+foot_kinematics_tanh = _kinematics["foot_kinematics_tanh"]
 blade_element_drag = _hydrodynamics["blade_element_drag"]
 added_mass_coefficients = _hydrodynamics["added_mass_coefficients"]
 added_mass_thrust = _hydrodynamics["added_mass_thrust"]
@@ -115,13 +116,20 @@ N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 
 @_jit
 def foot_state(t, trans, rot, phi, p):
+    """`foot_state_tanh` at time t (see there)."""
+    u = np.pi * (t - 0.5 * p.duration) / p.duration
+    return foot_state_tanh(np.tanh(u), np.tanh(phi), trans, rot, p)
+
+
+@_jit
+def foot_state_tanh(tanh_u, tanh_phi, trans, rot, p):
     """The parts of the forces that depend on time only, not on the body's velocity.
 
     Returns (v_t, dv_t/dt, theta_f, omega, sin(theta_f), m11, amass_rot, domega/dt) of
     MODEL.md §2-3, amass_rot being the rotational added-mass thrust of both feet (Eq. 2's
     omega terms).
     """
-    v_t, dv_t, theta, omega, domega = foot_kinematics(t, p.duration, trans, rot, phi)
+    v_t, dv_t, theta, omega, domega = foot_kinematics_tanh(tanh_u, tanh_phi, p.duration, trans, rot)
     sin_theta = np.sin(theta)
     m11, m22, m61 = added_mass_coefficients(
         sin_theta, p.base_half_width, p.tip_half_width, p.foot_length, p.density)
@@ -131,7 +139,7 @@ def foot_state(t, trans, rot, phi, p):
 
 
 @_jit
-def forces(v, state, p):
+def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
     """Every force on the frog at body velocity v, given the foot's `foot_state` (§3-4).
 
     Returns (dv/dt, drag_trans, drag_rot, amass_trans, amass_rot, body_drag), thrusts of
@@ -139,8 +147,6 @@ def forces(v, state, p):
     the equation of motion is linear in dv/dt and is solved for it exactly (MODEL.md §3),
     not lagged: (m (1 + C_amass) + 2 m11) dv/dt = T_drag + 2 m11 dv_t/dt + T_amass,rot + D.
     """
-    v_t, dv_t, omega, sin_theta, m11, amass_rot = (
-        state[0], state[1], state[3], state[4], state[5], state[6])
     drag_t, drag_r = blade_element_drag(
         v_t - v, omega, sin_theta, p.base_half_width, p.tip_half_width, p.foot_length,
         p.density, p.foot_drag_coefficient)
@@ -151,6 +157,13 @@ def forces(v, state, p):
         body_inertia + 2.0 * m11)
     amass_trans = 2.0 * m11 * (dv_t - dv)  # Eq. 2, dv_n/dt term
     return dv, 2.0 * drag_t, 2.0 * drag_r, amass_trans, amass_rot, drag_body
+
+
+@_jit
+def _forces_at(v, states, j, p):
+    """`forces` with the foot's state taken from row j of the kernel's state table."""
+    return forces(v, states[j, 0], states[j, 1], states[j, 3], states[j, 4], states[j, 5],
+                  states[j, 6], p)
 
 
 @_jit
@@ -171,17 +184,21 @@ def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work
     h = p.duration / steps
     summary = np.empty((n, N_SUMMARY))
     series = np.empty((n, N_CHANNELS, steps + 1 if keep_series else 0))
+    # tanh(u) on the half-step grid, shared by every stroke (MODEL.md §2: u(t)).
+    tanh_u = np.tanh(np.pi * (0.5 * h * np.arange(2 * steps + 1) - 0.5 * p.duration) / p.duration)
     for i in numba.prange(n):
         V, W, ph = trans[i], rot[i], phi[i]
         # The foot's state on the half-step grid: RK4's stages need it at t, t + h/2, t + h.
         states = np.empty((2 * steps + 1, 8))
+        tanh_phi = np.tanh(ph)
         for j in range(2 * steps + 1):
-            states[j] = foot_state(0.5 * h * j, V, W, ph, p)
+            states[j] = foot_state_tanh(tanh_u[j], tanh_phi, V, W, p)
         thrust, drag, amass = np.empty(steps + 1), np.empty(steps + 1), np.empty(steps + 1)
         velocity, acceleration = np.empty(steps + 1), np.empty(steps + 1)
-        impulse = np.zeros(5)  # drag trans, drag rot, amass trans, amass rot, body drag
+        # Impulses: drag trans, drag rot, amass trans, amass rot, body drag.
+        imp_dt = imp_dr = imp_at = imp_ar = imp_bd = 0.0
         v, x, t = v0[i], 0.0, 0.0
-        f = forces(v, states[0], p)
+        f = _forces_at(v, states, 0, p)
         peak_v, peak_t = v, 0.0
         impulse_first_half = 0.0
         for k in range(steps + 1):
@@ -197,18 +214,21 @@ def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work
             if k == steps:
                 break
             if k == steps // 2:
-                impulse_first_half = impulse[0] + impulse[1] + impulse[2] + impulse[3]
+                impulse_first_half = imp_dt + imp_dr + imp_at + imp_ar
             v2 = v + 0.5 * h * f[0]
-            f2 = forces(v2, states[2 * k + 1], p)
+            f2 = _forces_at(v2, states, 2 * k + 1, p)
             v3 = v + 0.5 * h * f2[0]
-            f3 = forces(v3, states[2 * k + 1], p)
+            f3 = _forces_at(v3, states, 2 * k + 1, p)
             v4 = v + h * f3[0]
-            f4 = forces(v4, states[2 * k + 2], p)
+            f4 = _forces_at(v4, states, 2 * k + 2, p)
             x += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            for j in range(5):
-                impulse[j] += h / 6.0 * (f[1 + j] + 2.0 * f2[1 + j] + 2.0 * f3[1 + j] + f4[1 + j])
+            imp_dt += h / 6.0 * (f[1] + 2.0 * f2[1] + 2.0 * f3[1] + f4[1])
+            imp_dr += h / 6.0 * (f[2] + 2.0 * f2[2] + 2.0 * f3[2] + f4[2])
+            imp_at += h / 6.0 * (f[3] + 2.0 * f2[3] + 2.0 * f3[3] + f4[3])
+            imp_ar += h / 6.0 * (f[4] + 2.0 * f2[4] + 2.0 * f3[4] + f4[4])
+            imp_bd += h / 6.0 * (f[5] + 2.0 * f2[5] + 2.0 * f3[5] + f4[5])
             v_next = v + h / 6.0 * (f[0] + 2.0 * f2[0] + 2.0 * f3[0] + f4[0])
-            f_next = forces(v_next, states[2 * k + 2], p)
+            f_next = _forces_at(v_next, states, 2 * k + 2, p)
             if v_next > peak_v:
                 peak_v, peak_t = v_next, t + h
             if f[0] > 0.0 and f_next[0] <= 0.0:  # a maximum inside (t, t + h)
@@ -219,7 +239,7 @@ def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work
                     peak_v, peak_t = hermite, t + s * h
             v, f, t = v_next, f_next, t + h
         _write_summary(summary[i], p.duration, h, peak_v, peak_t, v, x, thrust, drag, amass,
-                       impulse, impulse_first_half)
+                       (imp_dt, imp_dr, imp_at, imp_ar, imp_bd), impulse_first_half)
         if with_work:
             _write_work(summary[i], series[i, 11:14], h, V, states, velocity, acceleration, p, lp)
         else:
@@ -235,7 +255,7 @@ def _write_work(out, joint_power, h, trans, states, velocity, acceleration, p, l
     steps = velocity.shape[0] - 1
     leg_params = (lp.thigh_mass, lp.shank_mass, lp.foot_mass, lp.thigh_inertia,
                   lp.shank_inertia, lp.foot_inertia, lp.thigh_length, lp.shank_length, lp.foot_com)
-    by_joint, by_part = np.zeros(3), np.zeros(3)
+    work_hip = work_knee = work_ankle = work_int = work_ext = work_hyd = 0.0
     extension_max = 0.0
     for k in range(steps + 1):
         weight = h / 3.0 * (1.0 if k == 0 or k == steps else (4.0 if k % 2 == 1 else 2.0))
@@ -265,24 +285,27 @@ def _write_work(out, joint_power, h, trans, states, velocity, acceleration, p, l
         parts = joint_moments(
             a, (phi1, phi2, theta, w1, w2, omega, alpha1, alpha2, domega, px, py, ax, ay),
             (n_foot, q_foot, n_thigh, q_thigh, n_shank, q_shank), leg_params)
-        rates = (w1, w2 - w1, omega - w2)  # hip, knee, ankle: distal minus proximal
-        for joint in range(3):
-            total = 0.0
-            for part in range(3):
-                power = 2.0 * parts[part][joint] * rates[joint]  # both legs
-                by_part[part] += weight * power
-                total += power
-            by_joint[joint] += weight * total
-            if joint_power.shape[1] > 0:
-                joint_power[joint, k] = total
-    joint_work = by_joint[0] + by_joint[1] + by_joint[2]
+        (int_hip, int_knee, int_ankle), (ext_hip, ext_knee, ext_ankle), (hyd_hip, hyd_knee, hyd_ankle) = parts
+        # Power of both legs; a joint's rate is its distal minus its proximal segment's.
+        r_hip, r_knee, r_ankle = 2.0 * w1, 2.0 * (w2 - w1), 2.0 * (omega - w2)
+        p_int = r_hip * int_hip + r_knee * int_knee + r_ankle * int_ankle
+        p_ext = r_hip * ext_hip + r_knee * ext_knee + r_ankle * ext_ankle
+        p_hyd = r_hip * hyd_hip + r_knee * hyd_knee + r_ankle * hyd_ankle
+        p_hip = r_hip * (int_hip + ext_hip + hyd_hip)
+        p_knee = r_knee * (int_knee + ext_knee + hyd_knee)
+        p_ankle = r_ankle * (int_ankle + ext_ankle + hyd_ankle)
+        work_int, work_ext, work_hyd = work_int + weight * p_int, work_ext + weight * p_ext, work_hyd + weight * p_hyd
+        work_hip, work_knee, work_ankle = work_hip + weight * p_hip, work_knee + weight * p_knee, work_ankle + weight * p_ankle
+        if joint_power.shape[1] > 0:
+            joint_power[0, k], joint_power[1, k], joint_power[2, k] = p_hip, p_knee, p_ankle
+    joint_work = work_hip + work_knee + work_ankle
     # COM work: mean net force on the body over the stroke times the distance covered.
     com_work = (out[13] + out[22]) / p.duration * out[4]
     j = N_SUMMARY - len(WORK_SUMMARIES)
     out[j], out[j + 1] = com_work, joint_work
     out[j + 2] = com_work / joint_work if joint_work > 0.0 else 0.0
-    out[j + 3], out[j + 4], out[j + 5] = by_joint[0], by_joint[1], by_joint[2]
-    out[j + 6], out[j + 7], out[j + 8] = by_part[0], by_part[1], by_part[2]
+    out[j + 3], out[j + 4], out[j + 5] = work_hip, work_knee, work_ankle
+    out[j + 6], out[j + 7], out[j + 8] = work_int, work_ext, work_hyd
     out[j + 9] = extension_max
 
 
@@ -331,6 +354,21 @@ def integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work)
     return kernel(trans, rot, phi, v0, p, lp, steps, keep_series, with_work)
 
 
+def glide(v, duration, p):
+    """Passive glide under body drag alone, feet tucked (MODEL.md §4 with T = 0).
+
+    m (1 + C_amass) dv/dt = -k v|v|, k = rho A C_D,body / 2, in closed form:
+    v(t) = v / (1 + k |v| t / m_eff), distance m_eff / k * sign(v) ln(1 + k |v| t / m_eff).
+    Elementwise. Returns (velocity at the end, distance).
+    """
+    m_eff = p.body_mass * (1.0 + p.body_added_mass_coefficient)
+    k = 0.5 * p.density * p.frontal_area * p.body_drag_coefficient
+    growth = k * np.abs(v) * duration / m_eff
+    if k == 0.0:
+        return v + 0.0 * growth, v * duration
+    return v / (1.0 + growth), m_eff / k * np.sign(v) * np.log1p(growth)
+
+
 def reference_stroke(p, trans, rot, phi, v0, rtol=1e-10, atol=1e-13):
     """One stroke by `solve_ivp` (DOP853): (peak velocity, its time, glide velocity, distance).
 
@@ -338,7 +376,8 @@ def reference_stroke(p, trans, rot, phi, v0, rtol=1e-10, atol=1e-13):
     stroke are candidates too.
     """
     def rhs(t, y):
-        return (forces(y[0], foot_state(t, trans, rot, phi, p), p)[0], y[0])
+        v_t, dv_t, _, omega, sin_theta, m11, amass_rot, _ = foot_state(t, trans, rot, phi, p)
+        return (forces(y[0], v_t, dv_t, omega, sin_theta, m11, amass_rot, p)[0], y[0])
 
     def falling_acceleration(t, y):
         return rhs(t, y)[0]

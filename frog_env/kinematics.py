@@ -23,15 +23,20 @@ def foot_kinematics(t, duration, trans, rot, phi):
     Returns (v_t, dv_t/dt, theta_f, omega, domega/dt): aft foot velocity and its exact time
     derivative, foot angle from the body midline, angular velocity and its derivative.
     """
+    u = np.pi * (t - 0.5 * duration) / duration  # MODEL.md §2: u(t)
+    return foot_kinematics_tanh(np.tanh(u), np.tanh(phi), duration, trans, rot)
+
+
+def foot_kinematics_tanh(tanh_u, tanh_phi, duration, trans, rot):
+    """`foot_kinematics` from tanh(u) and tanh(phi): the integrator tabulates tanh(u) once
+    for every stroke, and tanh(phi - u) follows from the subtraction formula."""
     rate = np.pi / duration  # du/dt
-    u = rate * (t - 0.5 * duration)  # MODEL.md §2: u(t)
-    s = phi - u
-    tanh_u, tanh_s = np.tanh(u), np.tanh(s)
+    tanh_s = (tanh_phi - tanh_u) / (1.0 - tanh_phi * tanh_u)  # s = phi - u
     sech2_u, sech2_s = 1.0 - tanh_u * tanh_u, 1.0 - tanh_s * tanh_s
     v_t = trans * sech2_u  # §2: v_t = V_t sech^2(u)
     dv_t = -2.0 * rate * trans * sech2_u * tanh_u
     # §2: theta_f = A_r/2 - (A_r/2) tanh(phi - u) + theta_i with theta_i = pi/2 - A_r/2
-    # (A_r/2 = t_ps W_r / pi is written out: numba compiles this function on its own.)
+    # and A_r/2 = t_ps W_r / pi.
     theta = 0.5 * np.pi - (duration * rot / np.pi) * tanh_s
     omega = rot * sech2_s  # §2: omega = W_r sech^2(phi - u)
     domega = 2.0 * rate * rot * sech2_s * tanh_s

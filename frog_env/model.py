@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -136,7 +137,9 @@ def _stroke_inputs(trans, rot, phase, v0) -> tuple[np.ndarray, tuple]:
     """The inputs as one (4, n) float array and their broadcast shape, validated."""
     values = (trans, rot, phase, v0)
     if all(type(x) in (float, int) for x in values):  # one stroke: the env's hot path
-        stacked, shape = np.array(values, dtype=float).reshape(4, 1), ()
+        if all(math.isfinite(x) for x in values) and abs(phase) <= 1.0:
+            return np.array(values, dtype=float).reshape(4, 1), ()
+        arrays = [np.array(x, dtype=float) for x in values]
     else:
         arrays = []
         for name, value in zip(StrokeResult.INPUTS, values):
@@ -145,13 +148,13 @@ def _stroke_inputs(trans, rot, phase, v0) -> tuple[np.ndarray, tuple]:
             except (TypeError, ValueError):
                 raise ValueError(f"{name} must be a number or an array of numbers "
                                  f"(got {value!r})") from None
-        try:
-            broadcast = np.broadcast_arrays(*arrays)
-        except ValueError:
-            shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(StrokeResult.INPUTS, arrays))
-            raise ValueError(f"stroke inputs do not broadcast together: {shapes}") from None
-        shape = broadcast[0].shape
-        stacked = np.stack([a.ravel() for a in broadcast])
+    try:
+        broadcast = np.broadcast_arrays(*arrays)
+    except ValueError:
+        shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(StrokeResult.INPUTS, arrays))
+        raise ValueError(f"stroke inputs do not broadcast together: {shapes}") from None
+    shape = broadcast[0].shape
+    stacked = np.stack([a.ravel() for a in broadcast])
     finite = np.isfinite(stacked)
     if not finite.all():
         row = int(np.argmin(finite.all(axis=1)))

@@ -7,6 +7,7 @@ fluid:
 
 body:
   mass: 0.0255                 # 25.5 g, mean adult male (MODEL.md §1)
+  length: 0.061                # 6.1 cm snout-vent length, likewise
   # Ellipse of 2.8 cm x 1.8 cm (body width x depth of a 6.1 cm SVL frog): pi/4 * 2.8 * 1.8 cm^2.
   frontal_area: 2.0e-4
   drag_coefficient: 0.14       # C_D,body (MODEL.md §1)

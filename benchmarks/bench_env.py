@@ -1,0 +1,79 @@
+"""Speed of FrogSwim-v0 steps, as ratios measured in one process (issue 5, item 8).
+
+1. Single env: `env.step` (one whole power stroke, plus the reset that ends each one-stroke
+   episode) against Gymnasium's MuJoCo `Swimmer-v5`, both made by `gym.make`, both fed the
+   same pre-drawn random actions (drawing them is not timed). Target: FrogSwim >= 1.5x the
+   steps/s of Swimmer. Skipped, with a message, when MuJoCo is not installed
+   (`pip install -e ".[bench]"`).
+2. Vector env: `gym.make_vec(..., num_envs=1024, vectorization_mode="vector_entry_point")`;
+   its cost per env-step against the single env's. Target: at most 1/20.
+
+    python benchmarks/bench_env.py [--steps 20000] [--num-envs 1024]
+"""
+import argparse
+import statistics
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import frog_env  # noqa: F401  (registers FrogSwim-v0)
+
+
+def seconds_per_step(env, actions, rounds=5):
+    """Median over `rounds` of the time per step over all `actions` (resets included)."""
+    env.reset(seed=0)
+    times = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if np.any(terminated) or np.any(truncated):
+                if not hasattr(env, "num_envs"):  # vector envs reset themselves
+                    env.reset()
+        times.append((time.perf_counter() - start) / len(actions))
+    return statistics.median(times)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--num-envs", type=int, default=1024)
+    args = parser.parse_args()
+    rng = np.random.default_rng(0)
+
+    frog = gym.make("FrogSwim-v0")
+    frog_actions = list(rng.uniform(-1, 1, (args.steps, 3)).astype(np.float32))
+    seconds_per_step(frog, frog_actions[:200], rounds=1)  # compile / load numba's cache
+    try:
+        swimmer = gym.make("Swimmer-v5")
+    except (ImportError, gym.error.DependencyNotInstalled) as exc:
+        swimmer = None
+        print(f"Swimmer-v5 comparison skipped: MuJoCo is not available ({exc}).")
+    if swimmer is not None:
+        swim_actions = list(rng.uniform(-1, 1, (args.steps, 2)).astype(np.float32))
+        seconds_per_step(swimmer, swim_actions[:200], rounds=1)
+        # Interleave the two so that machine noise hits both alike.
+        frog_t, swim_t = [], []
+        for _ in range(3):
+            frog_t.append(seconds_per_step(frog, frog_actions, rounds=1))
+            swim_t.append(seconds_per_step(swimmer, swim_actions, rounds=1))
+        frog_s, swim_s = statistics.median(frog_t), statistics.median(swim_t)
+        print(f"single env step: FrogSwim-v0 {frog_s * 1e6:7.1f} us, Swimmer-v5 {swim_s * 1e6:7.1f} us")
+        print(f"  FrogSwim steps/s = {swim_s / frog_s:.2f} x Swimmer's  (target >= 1.5)")
+    else:
+        frog_s = seconds_per_step(frog, frog_actions, rounds=3)
+        print(f"single env step: FrogSwim-v0 {frog_s * 1e6:7.1f} us")
+
+    n = args.num_envs
+    vec = gym.make_vec("FrogSwim-v0", num_envs=n, vectorization_mode="vector_entry_point")
+    vec_actions = list(rng.uniform(-1, 1, (max(20, args.steps // n), n, 3)).astype(np.float32))
+    seconds_per_step(vec, vec_actions[:2], rounds=1)
+    frog_single = seconds_per_step(frog, frog_actions, rounds=3)
+    vec_s = seconds_per_step(vec, vec_actions, rounds=3) / n
+    print(f"vector env ({n} envs): {vec_s * 1e6:.2f} us per env-step = 1/{frog_single / vec_s:.1f} "
+          f"of the single env's {frog_single * 1e6:.1f} us  (target <= 1/20)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,76 @@
+"""Stable-Baselines3 adapter: `FrogSwimVecEnv`, an SB3 `VecEnv` over the native batched env.
+
+It behaves like ``DummyVecEnv([lambda: gym.make("FrogSwim-v0", **env_kwargs)] * num_envs)``
+(finished episodes reset within the step, `terminal_observation` and `TimeLimit.truncated`
+in their infos, `reset_infos`), but steps all envs in one batched `simulate`. The one
+difference: with a `start_speed` range, the start speeds come from one generator for all
+envs (seeded by the first of `seed(...)`'s seeds), not one per env.
+
+This module imports stable-baselines3 (and so torch); `import frog_env` does not.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+
+from .swim_env import FrogSwimVectorEnv
+
+_NOT_PER_ENV = ("final_obs", "_final_obs", "final_info")
+
+
+class FrogSwimVecEnv(VecEnv):
+    """`num_envs` FrogSwim-v0 envs for SB3; `env_kwargs` as `gym.make("FrogSwim-v0", ...)`."""
+
+    def __init__(self, num_envs: int = 1, **env_kwargs: Any):
+        self.vector_env = FrogSwimVectorEnv(num_envs=num_envs, **env_kwargs)
+        super().__init__(num_envs, self.vector_env.single_observation_space,
+                         self.vector_env.single_action_space)
+        self.render_mode = self.vector_env.render_mode
+        self.metadata = self.vector_env.metadata
+        self._actions: np.ndarray | None = None
+
+    def reset(self) -> np.ndarray:
+        obs, info = self.vector_env.reset(seed=self._seeds[0])
+        self.reset_infos = [{"v0": float(v)} for v in info["v0"]]
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions).reshape(self.num_envs, -1)
+
+    def step_wait(self):
+        obs, rewards, terminated, truncated, info = self.vector_env.step(self._actions)
+        dones = terminated | truncated
+        keys = [k for k in info if k not in _NOT_PER_ENV]
+        columns = [np.asarray(info[k]).tolist() for k in keys]
+        infos = [dict(zip(keys, row)) for row in zip(*columns)]
+        for i, env_info in enumerate(infos):
+            env_info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            if dones[i]:
+                env_info["terminal_observation"] = info["final_obs"][i]
+                self.reset_infos[i] = {"v0": float(obs[i, 0])}
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.vector_env.close()
+
+    def get_images(self):
+        frames = self.vector_env.render()
+        return list(frames) if frames is not None else [None] * self.num_envs
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [getattr(self.vector_env, attr_name)] * len(self._get_indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self.vector_env, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None,
+                   **method_kwargs) -> list[Any]:
+        result = getattr(self.vector_env, method_name)(*method_args, **method_kwargs)
+        return [result] * len(self._get_indices(indices))
+
+    def env_is_wrapped(self, wrapper_class, indices: VecEnvIndices = None) -> list[bool]:
+        return [False] * len(self._get_indices(indices))

@@ -1,0 +1,353 @@
+"""`FrogSwim-v0`: choose the power strokes of a swimming *Xenopus laevis*.
+
+The physics is `frog_env.model` (MODEL.md); this file is the task: it maps actions to
+strokes, stroke results to rewards and observations, and keeps the episode's state.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import dynamics
+from .config import Config
+from .model import FrogModel, load_model
+
+REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance")
+PHASE_RANGE = 0.5  # the action's phase spans [-0.5, 0.5] of the stroke
+SPEED_BOUND = 10.0  # m/s: observation bound, ~8x the fastest published Xenopus stroke
+
+
+def action_to_stroke(action, max_trans: float, max_rot: float) -> tuple[np.ndarray, ...]:
+    """Map actions in [-1, 1]^3 (last axis) to (trans m/s, rot rad/s, phase), linearly."""
+    action = np.asarray(action, dtype=float)
+    return ((action[..., 0] + 1.0) / 2.0 * max_trans, (action[..., 1] + 1.0) / 2.0 * max_rot,
+            action[..., 2] * PHASE_RANGE)
+
+
+def stroke_to_action(trans, rot, phase, max_trans: float, max_rot: float) -> np.ndarray:
+    """Inverse of `action_to_stroke`: physical stroke values to an action (float32)."""
+    return np.stack(np.broadcast_arrays(2.0 * np.asarray(trans) / max_trans - 1.0,
+                                        2.0 * np.asarray(rot) / max_rot - 1.0,
+                                        np.asarray(phase) / PHASE_RANGE), axis=-1).astype(np.float32)
+
+
+def _checked_single_action(action) -> tuple[list[float], bool]:
+    """One (3,) action as floats clipped to [-1, 1], and whether it was clipped."""
+    try:
+        values = [float(x) for x in action]
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be 3 numbers (got {action!r})") from None
+    if len(values) != 3:
+        raise ValueError(f"action must have shape (3,) (got {np.shape(action)})")
+    if not all(math.isfinite(x) for x in values):
+        raise ValueError(f"action must be finite (got {values})")
+    clipped = [min(max(x, -1.0), 1.0) for x in values]
+    return clipped, clipped != values
+
+
+def _checked_action(action, shape) -> tuple[np.ndarray, np.ndarray]:
+    """The action as float64 of `shape`, clipped to [-1, 1], and whether each was clipped."""
+    array = np.asarray(action, dtype=np.float64)
+    if array.shape != shape:
+        raise ValueError(f"action must have shape {shape} (got {array.shape})")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"action must be finite (got {np.asarray(action).tolist()})")
+    clipped = np.clip(array, -1.0, 1.0)
+    return clipped, np.any(clipped != array, axis=-1)
+
+
+class _FrogSwimTask:
+    """What the single and the vector env share: arguments, spaces, stroke -> reward."""
+
+    def _setup(self, reward, strokes, glide_duration, config, start_speed, render_mode):
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {reward!r})")
+        if isinstance(strokes, bool) or not isinstance(strokes, (int, np.integer)) or strokes < 1:
+            raise ValueError(f"strokes must be an integer >= 1 (got {strokes!r})")
+        if not (isinstance(glide_duration, (int, float)) and math.isfinite(glide_duration)
+                and glide_duration >= 0):
+            raise ValueError(f"glide_duration must be a finite number >= 0 s (got {glide_duration!r})")
+        low, high = (start_speed, start_speed) if np.ndim(start_speed) == 0 else tuple(start_speed)
+        if not (math.isfinite(low) and math.isfinite(high) and 0 <= low <= high <= SPEED_BOUND):
+            raise ValueError(f"start_speed must be a speed in [0, {SPEED_BOUND:g}] m/s or a range "
+                             f"(low, high) with 0 <= low <= high <= {SPEED_BOUND:g} (got {start_speed!r})")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None "
+                             f"(got {render_mode!r})")
+        self._reward = reward
+        self._strokes = int(strokes)
+        self._glide_duration = float(glide_duration)
+        self._start_speed = (float(low), float(high))
+        self._model = config if isinstance(config, FrogModel) else load_model(config)
+        self._with_work = reward == "efficiency"
+        self.render_mode = render_mode
+        stroke = self._model.config.stroke
+        self._max_trans, self._max_rot = stroke.max_translational_velocity, stroke.max_rotational_velocity
+        self._single_action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+        bound = SPEED_BOUND
+        self._obs_low = np.array([-bound, 0.0, -bound, -bound], np.float32)
+        self._obs_high = np.array([bound, 1.0, bound, bound], np.float32)
+        self._single_observation_space = spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
+
+    @property
+    def model(self) -> FrogModel:
+        return self._model
+
+    def action_to_stroke(self, action):
+        """(trans m/s, rot rad/s, phase) of an action, with this env's maxima."""
+        return action_to_stroke(action, self._max_trans, self._max_rot)
+
+    def stroke_to_action(self, trans, rot, phase):
+        """The action of a stroke given in physical units, with this env's maxima."""
+        return stroke_to_action(trans, rot, phase, self._max_trans, self._max_rot)
+
+    def _sample_start_speed(self, size=None):
+        low, high = self._start_speed
+        return self.np_random.uniform(low, high, size) if high > low else (
+            low if size is None else np.full(size, low))
+
+    def _glide(self, velocity):
+        if self._glide_duration == 0.0:
+            return velocity, 0.0 * velocity
+        return dynamics.glide(velocity, self._glide_duration, self._model.params)
+
+    def _reward_of(self, summary, glide_distance):
+        if self._reward == "distance":
+            return summary["distance"] + glide_distance
+        return summary[self._reward]
+
+    def _observation(self, speed, strokes_done, peak, glide):
+        left = (self._strokes - strokes_done) / self._strokes
+        obs = np.array([speed, left, peak, glide], dtype=np.float32).T
+        return np.clip(obs, self._obs_low, self._obs_high)
+
+
+class FrogSwimEnv(_FrogSwimTask, gym.Env):
+    r"""
+    ## Description
+    A frog (*Xenopus laevis*) swims by kicking both webbed feet back in a power stroke.
+    Each step is one whole power stroke of prescribed foot kinematics (Richards 2008,
+    J. Exp. Biol. 211:3181; the model is MODEL.md): the agent chooses how fast the feet
+    translate aft, how fast they rotate, and how far the rotation lags the translation.
+    A blade-element model of the feet gives the thrust, a forward-dynamics model the
+    body's velocity over the stroke, inverse dynamics of the legs the joint work. The
+    default episode is the paper's protocol: one stroke from rest.
+
+    ## Notes
+    Physical parameters come from `config` (default `configs/xenopus.yaml`): peak foot
+    velocities are bounded by `stroke.max_translational_velocity` ($V_{t,max}$ = 0.8 m/s)
+    and `stroke.max_rotational_velocity` ($W_{r,max}$ = 60 rad/s); the stroke lasts
+    `stroke.duration` s whatever the action.
+
+    ## Action Space
+    `Box(-1, 1, (3,), float32)`, mapped linearly; actions outside the box are clipped
+    (`info["action_clipped"]` says so); NaN or inf is a `ValueError`.
+
+    | Num | Action                                        | Min | Max | Maps to                     | Unit  |
+    |-----|-----------------------------------------------|-----|-----|-----------------------------|-------|
+    | 0   | peak aft foot translational velocity V_t      | -1  | 1   | [0, V_t,max]                | m/s   |
+    | 1   | peak foot rotational velocity W_r             | -1  | 1   | [0, W_r,max]                | rad/s |
+    | 2   | rotation lag behind translation (phase)       | -1  | 1   | [-0.5, 0.5] of the stroke   | 1     |
+
+    `env.unwrapped.action_to_stroke(action)` and `stroke_to_action(trans, rot, phase)`
+    convert between the two.
+
+    ## Observation Space
+    `Box(float32, (4,))`:
+
+    | Num | Observation                                       | Min  | Max | Unit |
+    |-----|---------------------------------------------------|------|-----|------|
+    | 0   | body speed at the start of the next stroke        | -10  | 10  | m/s  |
+    | 1   | fraction of the episode's strokes still to come   | 0    | 1   | 1    |
+    | 2   | peak velocity of the last stroke (0 before any)   | -10  | 10  | m/s  |
+    | 3   | glide velocity of the last stroke (0 before any)  | -10  | 10  | m/s  |
+
+    Speeds are clipped to +-10 m/s, far beyond any stroke of the model (`info` keeps the
+    unclipped values).
+
+    ## Rewards
+    One term, chosen by `reward`, of the stroke just swum (all from `model.simulate`):
+    - `"peak_velocity"`: the largest body velocity in the stroke, m/s;
+    - `"glide_velocity"`: the body velocity at the stroke's end, entering the glide, m/s;
+    - `"efficiency"`: COM work / net joint work of both legs (0 when the joint work is not
+      positive; MODEL.md §5);
+    - `"distance"`: the distance covered in the stroke and the glide after it, m.
+    `info` holds every summary of the stroke (`model.simulate(...).summary()`, e.g.
+    `info["peak_velocity"]`, `info["impulse_rotational"]`; the work summaries only with
+    `reward="efficiency"`, which alone needs the legs' inverse dynamics), the stroke in
+    physical units (`trans`, `rot`, `phase`, `v0`), `glide_end_speed`, `glide_distance`,
+    `action_clipped` and `reward_<name>` for every cheap reward, so that rewards can be
+    recombined offline.
+
+    ## Starting State
+    The body's speed is `start_speed` (default 0: from rest, as in all the paper's
+    sweeps), or uniform in a `(low, high)` range drawn from the env's seeded generator.
+    Nothing else is random: the dynamics are deterministic.
+
+    ## Episode End
+    ### Termination
+    After `strokes` strokes. Each stroke but the last is followed by `glide_duration` s
+    of passive glide under body drag, whose end speed starts the next stroke.
+    ### Truncation
+    None (an episode is `strokes` steps long).
+
+    ## Arguments
+    `gym.make("FrogSwim-v0", ...)` (or `"frog_env:FrogSwim-v0"`, which imports the package):
+
+    | Parameter        | Type                    | Default           | Description |
+    |------------------|-------------------------|-------------------|-------------|
+    | `reward`         | str                     | `"peak_velocity"` | `"peak_velocity"`, `"glide_velocity"`, `"efficiency"` or `"distance"` |
+    | `strokes`        | int                     | `1`               | power strokes per episode |
+    | `glide_duration` | float                   | `0.0`             | s of passive glide after each stroke |
+    | `config`         | str, dict, Config, FrogModel, None | `None`  | as `frog_env.load_model`; None = shipped defaults |
+    | `start_speed`    | float or (float, float) | `0.0`             | body speed at reset, or a uniform range, m/s |
+    | `render_mode`    | str or None             | `None`            | `"rgb_array"`: top view of the frog at the stroke's end |
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, reward: str = "peak_velocity", strokes: int = 1, glide_duration: float = 0.0,
+                 config: str | dict | Config | FrogModel | None = None,
+                 start_speed: float | tuple[float, float] = 0.0, render_mode: str | None = None):
+        self._setup(reward, strokes, glide_duration, config, start_speed, render_mode)
+        self.action_space = self._single_action_space
+        self.observation_space = self._single_observation_space
+        self._speed, self._strokes_done, self._last_stroke = 0.0, 0, None
+        self._renderer = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._speed = float(self._sample_start_speed())
+        self._strokes_done, self._last_stroke = 0, None
+        return self._observation(self._speed, 0, 0.0, 0.0), {"v0": self._speed}
+
+    def step(self, action):
+        (a_trans, a_rot, a_phase), clipped = _checked_single_action(action)
+        trans = (a_trans + 1.0) / 2.0 * self._max_trans  # as action_to_stroke, on floats
+        rot = (a_rot + 1.0) / 2.0 * self._max_rot
+        phase = a_phase * PHASE_RANGE
+        res = self._model.simulate(trans, rot, phase, self._speed, series=False, work=self._with_work)
+        info = res.summary()
+        self._strokes_done += 1
+        terminated = self._strokes_done >= self._strokes
+        end_speed, glide_distance = (info["glide_velocity"], 0.0) if terminated else (
+            float(x) for x in self._glide(info["glide_velocity"]))
+        reward = float(self._reward_of(info, glide_distance))
+        info.update(glide_end_speed=end_speed, glide_distance=glide_distance,
+                    action_clipped=clipped, reward_peak_velocity=info["peak_velocity"],
+                    reward_glide_velocity=info["glide_velocity"],
+                    reward_distance=info["distance"] + glide_distance)
+        self._last_stroke = (trans, rot, phase)
+        self._speed = end_speed
+        obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], info["glide_velocity"])
+        return obs, reward, terminated, False, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from .rendering import FrogRenderer  # matplotlib only when rendering
+
+        if self._renderer is None:
+            self._renderer = FrogRenderer(self._model)
+        trans, rot, phase = self._last_stroke or (0.0, 0.0, 0.0)
+        return self._renderer.frame(trans, rot, phase, self._model.config.stroke.duration)
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
+    """`num_envs` independent FrogSwim-v0 envs, all strokes of a step in one batched
+    `simulate` (same arguments as `FrogSwimEnv`, plus `num_envs`).
+
+    Autoreset is SAME_STEP: a finished episode is reset within the step that ends it; the
+    returned observation is the new episode's first, and `info["final_obs"]` /
+    `info["final_info"]` (masked by `info["_final_obs"]`) hold the finished one's last.
+    Every other `info` key is an array over the envs of the single env's `info` key.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4,
+                "autoreset_mode": AutoresetMode.SAME_STEP}
+
+    def __init__(self, num_envs: int = 1, reward: str = "peak_velocity", strokes: int = 1,
+                 glide_duration: float = 0.0, config: str | dict | Config | FrogModel | None = None,
+                 start_speed: float | tuple[float, float] = 0.0, render_mode: str | None = None):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1 (got {num_envs!r})")
+        self._setup(reward, strokes, glide_duration, config, start_speed, render_mode)
+        self.num_envs = int(num_envs)
+        self.single_action_space = self._single_action_space
+        self.single_observation_space = self._single_observation_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._speed = np.zeros(self.num_envs)
+        self._strokes_done = np.zeros(self.num_envs, dtype=np.int64)
+        self._last_stroke = np.zeros((self.num_envs, 3))
+        self._renderer = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._speed = np.asarray(self._sample_start_speed(self.num_envs), dtype=float).copy()
+        self._strokes_done[:] = 0
+        zeros = np.zeros(self.num_envs)
+        return self._observation(self._speed, self._strokes_done, zeros, zeros), {"v0": self._speed.copy()}
+
+    def step(self, actions):
+        actions, clipped = _checked_action(actions, (self.num_envs, 3))
+        trans, rot, phase = self.action_to_stroke(actions)
+        res = self._model.simulate(trans, rot, phase, self._speed, series=False, work=self._with_work)
+        info = {name: res[name] for name in res.keys() if name != "t"}
+        self._strokes_done += 1
+        terminated = self._strokes_done >= self._strokes
+        glide_end, glide_distance = self._glide(res.glide_velocity)
+        end_speed = np.where(terminated, res.glide_velocity, glide_end)
+        glide_distance = np.where(terminated, 0.0, glide_distance)
+        summary = {"peak_velocity": res.peak_velocity, "glide_velocity": res.glide_velocity,
+                   "efficiency": info.get("efficiency"), "distance": res.distance}
+        rewards = self._reward_of(summary, glide_distance).astype(np.float64)
+        info.update(glide_end_speed=end_speed, glide_distance=glide_distance, action_clipped=clipped,
+                    reward_peak_velocity=res.peak_velocity, reward_glide_velocity=res.glide_velocity,
+                    reward_distance=res.distance + glide_distance)
+        self._last_stroke = np.stack([trans, rot, phase], axis=-1)
+        obs = self._observation(end_speed, self._strokes_done, res.peak_velocity, res.glide_velocity)
+        self._speed = end_speed.copy()  # reset below must not touch info["glide_end_speed"]
+        if terminated.any():
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i, last_obs in zip(np.flatnonzero(terminated), obs[terminated]):  # copies
+                final_obs[i] = last_obs
+            step_info = dict(info)
+            info["final_info"] = {**step_info, **{f"_{key}": terminated for key in step_info}}
+            info["final_obs"], info["_final_obs"] = final_obs, terminated
+            self._speed[terminated] = self._sample_start_speed(int(terminated.sum()))
+            self._strokes_done[terminated] = 0
+            zeros = np.zeros(int(terminated.sum()))
+            obs[terminated] = self._observation(self._speed[terminated], self._strokes_done[terminated], zeros, zeros)
+        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=bool), info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from .rendering import FrogRenderer
+
+        if self._renderer is None:
+            self._renderer = FrogRenderer(self._model)
+        duration = self._model.config.stroke.duration
+        return tuple(self._renderer.frame(*stroke, duration) for stroke in self._last_stroke)
+
+    def close_extras(self, **kwargs):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,232 @@
+"""FrogSwim-v0: Gymnasium API, rewards from the model, vector env, SB3 adapter, rendering."""
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import frog_env
+from frog_env.swim_env import FrogSwimEnv, FrogSwimVectorEnv, action_to_stroke, stroke_to_action
+
+REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance")
+
+
+@pytest.mark.parametrize("reward", REWARDS)
+@pytest.mark.parametrize("strokes", [1, 5])
+def test_check_env_passes_without_warnings(reward, strokes):
+    env = gym.make("FrogSwim-v0", reward=reward, strokes=strokes, glide_duration=0.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_module_prefixed_id():
+    env = gym.make("frog_env:FrogSwim-v0")
+    assert isinstance(env.unwrapped, FrogSwimEnv)
+
+
+@pytest.mark.parametrize("reward", ["peak_velocity", "glide_velocity", "efficiency"])
+def test_reward_is_the_models_summary_for_the_same_stroke(model, reward):
+    env = gym.make("FrogSwim-v0", reward=reward)
+    env.reset(seed=0)
+    action = np.array([0.4, -0.2, 0.3], np.float32)
+    _, r, terminated, truncated, info = env.step(action)
+    trans, rot, phase = action_to_stroke(action, 0.8, 60.0)
+    expected = model.simulate(float(trans), float(rot), float(phase)).summary()
+    assert r == expected[reward] and terminated and not truncated
+    assert info["trans"] == pytest.approx(0.56) and info["rot"] == pytest.approx(24.0)
+    assert info["phase"] == pytest.approx(0.15) and info["v0"] == 0.0
+    for key in ("peak_velocity", "glide_velocity", "impulse_total", "deceleration_pct"):
+        assert info[key] == expected[key]
+
+
+def test_multi_stroke_episode_carries_the_glide_speed(model):
+    """Each stroke starts from the previous one's glide end: v / (1 + k v t / m_eff)."""
+    glide = 0.15
+    env = gym.make("FrogSwim-v0", strokes=3, glide_duration=glide, reward="distance")
+    obs, _ = env.reset(seed=0)
+    assert obs.tolist() == [0.0, 1.0, 0.0, 0.0]
+    cfg = model.config
+    k = 0.5 * cfg.fluid.density * cfg.body.frontal_area * cfg.body.drag_coefficient
+    m_eff = cfg.body.mass * (1 + cfg.body.added_mass_coefficient)
+    speed, action = 0.0, np.array([1.0, 1.0, 0.0], np.float32)
+    for stroke in range(3):
+        obs, r, terminated, _, info = env.step(action)
+        assert info["v0"] == pytest.approx(speed)
+        expected = model.simulate(0.8, 60.0, 0.0, speed).summary()
+        assert info["peak_velocity"] == pytest.approx(expected["peak_velocity"], rel=1e-12)
+        v = expected["glide_velocity"]
+        last = stroke == 2
+        speed = v if last else v / (1 + k * v * glide / m_eff)
+        distance = 0.0 if last else m_eff / k * np.log1p(k * v * glide / m_eff)
+        assert info["glide_end_speed"] == pytest.approx(speed, rel=1e-12)
+        assert r == pytest.approx(expected["distance"] + distance, rel=1e-12)
+        assert obs[0] == pytest.approx(speed, rel=1e-6) and obs[1] == pytest.approx((2 - stroke) / 3)
+        assert terminated == last
+    # Carrying speed in changes the stroke: the second started faster than from rest.
+    assert info["v0"] > 0
+
+
+def test_seeded_start_speed_is_deterministic():
+    def episode(seed):
+        env = gym.make("FrogSwim-v0", start_speed=(0.0, 0.5), strokes=2)
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for _ in range(2):
+            out.append(env.step(np.array([0.1, 0.2, 0.3], np.float32))[0])
+        return np.array(out)
+
+    np.testing.assert_array_equal(episode(7), episode(7))
+    assert not np.array_equal(episode(7), episode(8))
+    assert 0.0 <= episode(3)[0, 0] <= 0.5
+
+
+def test_out_of_box_actions_are_clipped_and_reported():
+    env = gym.make("FrogSwim-v0")
+    env.reset(seed=0)
+    _, r_out, _, _, info_out = env.step(np.array([3.0, -2.0, 0.5], np.float32))
+    env.reset(seed=0)
+    _, r_in, _, _, info_in = env.step(np.array([1.0, -1.0, 0.5], np.float32))
+    assert info_out["action_clipped"] and not info_in["action_clipped"]
+    assert r_out == r_in and info_out["trans"] == 0.8 and info_out["rot"] == 0.0
+
+
+@pytest.mark.parametrize("action, message", [
+    ([np.nan, 0, 0], "action must be finite"),
+    ([0, np.inf, 0], "action must be finite"),
+    ([0, 0], r"action must have shape \(3,\)"),
+])
+def test_bad_actions(action, message):
+    env = gym.make("FrogSwim-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=message):
+        env.unwrapped.step(np.array(action, dtype=float))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(reward="speed"), "reward must be one of peak_velocity, glide_velocity, efficiency, distance"),
+    (dict(strokes=0), r"strokes must be an integer >= 1 \(got 0\)"),
+    (dict(strokes=2.5), r"strokes must be an integer >= 1 \(got 2.5\)"),
+    (dict(glide_duration=-1.0), r"glide_duration must be a finite number >= 0 s \(got -1.0\)"),
+    (dict(start_speed=(0.5, 0.1)), "start_speed must be"),
+    (dict(config={"foot": {"length": -1}}), r"foot.length must be > 0 \(got -1\)"),
+])
+def test_bad_arguments(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make("FrogSwim-v0", **kwargs)
+
+
+def test_bad_render_mode():
+    with pytest.raises(ValueError, match="render_mode must be one of"):
+        FrogSwimEnv(render_mode="human")  # gym.make wraps "human" in HumanRendering itself
+
+
+def test_action_helpers_round_trip():
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (50, 3)).astype(np.float32)
+    trans, rot, phase = action_to_stroke(actions, 0.8, 60.0)
+    assert trans.min() >= 0 and trans.max() <= 0.8 and np.abs(phase).max() <= 0.5
+    np.testing.assert_allclose(stroke_to_action(trans, rot, phase, 0.8, 60.0), actions, atol=1e-6)
+    env = gym.make("FrogSwim-v0").unwrapped
+    np.testing.assert_allclose(env.stroke_to_action(0.4, 30.0, 0.0), [0.0, 0.0, 0.0], atol=1e-7)
+
+
+@pytest.mark.parametrize("kwargs", [dict(), dict(strokes=3, glide_duration=0.1, reward="glide_velocity"),
+                                    dict(reward="efficiency", strokes=2)])
+def test_vector_env_equals_single_envs(kwargs):
+    n = 5
+    vec = gym.make_vec("FrogSwim-v0", num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    assert vec.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    singles = [gym.make("FrogSwim-v0", **kwargs) for _ in range(n)]
+    obs_v, _ = vec.reset(seed=0)
+    obs_s = np.array([env.reset(seed=0)[0] for env in singles])
+    np.testing.assert_array_equal(obs_v, obs_s)
+    rng = np.random.default_rng(1)
+    for _ in range(7):
+        actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+        obs_v, r_v, term_v, trunc_v, info_v = vec.step(actions)
+        for i, env in enumerate(singles):
+            obs, r, term, trunc, info = env.step(actions[i])
+            assert r_v[i] == r and term_v[i] == term and trunc_v[i] == trunc
+            assert info_v["peak_velocity"][i] == info["peak_velocity"]
+            if term:
+                np.testing.assert_array_equal(info_v["final_obs"][i], obs)
+                assert info_v["_final_obs"][i]
+                assert info_v["final_info"]["glide_velocity"][i] == info["glide_velocity"]
+                obs, _ = env.reset()
+            np.testing.assert_array_equal(obs_v[i], obs)
+
+
+def test_vector_env_bad_num_envs():
+    with pytest.raises(ValueError, match=r"num_envs must be an integer >= 1 \(got 0\)"):
+        FrogSwimVectorEnv(num_envs=0)
+
+
+def test_sb3_adapter_behaves_like_dummy_vec_env():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from frog_env.sb3 import FrogSwimVecEnv
+
+    kwargs = dict(strokes=3, glide_duration=0.1, reward="glide_velocity")
+    ours = FrogSwimVecEnv(4, **kwargs)
+    dummy = DummyVecEnv([lambda: gym.make("FrogSwim-v0", **kwargs) for _ in range(4)])
+    np.testing.assert_array_equal(ours.reset(), dummy.reset())
+    assert ours.reset_infos == dummy.reset_infos
+    rng = np.random.default_rng(0)
+    for _ in range(7):
+        actions = rng.uniform(-1.2, 1.2, (4, 3)).astype(np.float32)
+        (o1, r1, d1, i1), (o2, r2, d2, i2) = ours.step(actions), dummy.step(actions)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+        np.testing.assert_array_equal(d1, d2)
+        assert r1.dtype == r2.dtype
+        for a, b in zip(i1, i2):
+            assert a.keys() == b.keys()
+            for key in b:
+                if key == "terminal_observation":
+                    np.testing.assert_array_equal(a[key], b[key])
+                else:
+                    assert a[key] == b[key], key
+        assert ours.reset_infos == dummy.reset_infos
+
+
+def test_sb3_adapter_trains_ppo_for_a_few_hundred_steps():
+    from stable_baselines3 import PPO
+
+    from frog_env.sb3 import FrogSwimVecEnv
+
+    env = FrogSwimVecEnv(4)
+    agent = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
+    agent.learn(total_timesteps=512)
+    assert agent.num_timesteps >= 512
+    action, _ = agent.predict(env.reset(), deterministic=True)
+    assert action.shape == (4, 3)
+
+
+def test_render_rgb_array_shows_the_stroke():
+    env = gym.make("FrogSwim-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.array([1.0, 1.0, 0.0], np.float32))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    env.step(np.array([-1.0, -1.0, 0.0], np.float32))
+    assert not np.array_equal(frame, env.render())  # legs in another place
+
+
+def test_stroke_frames_and_animate(model, tmp_path):
+    from PIL import Image
+
+    from frog_env.cli import main
+    from frog_env.rendering import frog_pose, stroke_frames
+
+    frames = stroke_frames(model, 0.8, 60.0, 0.0, n_frames=5)
+    assert len(frames) == 5 and not np.array_equal(frames[0], frames[-1])
+    pose = frog_pose(model, 0.8, 60.0, 0.0, model.t)
+    leg = model.config.leg
+    # The chain is connected: thigh and shank keep their lengths through the stroke.
+    np.testing.assert_allclose(np.linalg.norm(pose["knee"] - pose["hip"], axis=1), leg.thigh_length)
+    np.testing.assert_allclose(np.linalg.norm(pose["ankle"] - pose["knee"], axis=1), leg.shank_length)
+    out = tmp_path / "stroke.gif"
+    assert main(["animate", "--trans", "0.8", "--rot", "60", "--frames", "6", "--out", str(out)]) == 0
+    assert Image.open(out).n_frames == 6
