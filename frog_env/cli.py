@@ -11,6 +11,7 @@ import argparse
 import csv
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -84,6 +85,59 @@ def cmd_animate(args) -> None:
     print(f"wrote {args.out} ({args.frames} frames)")
 
 
+def cmd_sweep(args) -> None:
+    from . import figures, paper
+
+    model = load_model(args.config)
+    table = paper.sweep(model, n=args.n, phases=args.phase)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    paper.write_sweep_csv(out / "sweep.csv", table)
+    for phase in args.phase:
+        for column in figures.MAPS:
+            figures.performance_map(table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase)
+    print(f"wrote {out / 'sweep.csv'} ({len(table['peak_velocity'])} strokes) and maps")
+
+
+def cmd_calibrate(args) -> None:
+    from . import paper
+
+    model = load_model(args.config)
+    fits = paper.calibrate(model, paper.calibration_spec(args.spec), starts=args.starts)
+    print(calibration_text(fits))
+    if args.out:
+        Path(args.out).write_text(json.dumps([f.to_dict() for f in fits], indent=2))
+        print(f"wrote {args.out}")
+
+
+def calibration_text(fits) -> str:
+    from .paper import TARGETS
+
+    lines = ["Targets (MODEL.md §7): paper, and the model (error) for each reading"]
+    lines.append(f"{'':<44}{'paper':>8}" + "".join(f"{f.reading:>24}" for f in fits))
+    for t in TARGETS:
+        row = f"{t.name:<44}{t.paper:>8g}"
+        row += "".join(f"{f.model_values[t.name]:>14.3f} ({f.errors_pct()[t.name]:+5.1f}%)" for f in fits)
+        lines.append(row)
+    lines.append("")
+    for f in fits:
+        lines.append(f"reading {f.reading}: cost {f.cost:.4g} ({f.evaluations} model evaluations)")
+        for key, value in f.parameters.items():
+            low, high = f.bounds[key]
+            flag = f"  ON {f.on_bound[key].upper()} BOUND" if key in f.on_bound else ""
+            lines.append(f"  {key:<24} {value:.5g}   bounds [{low:g}, {high:g}]{flag}")
+    return "\n".join(lines)
+
+
+def cmd_reproduce(args) -> None:
+    from .reproduce import reproduce
+
+    report = reproduce(load_model(args.config), args.out, n=args.n, draws=args.draws)
+    worst = max(abs(t["error_pct"]) for t in report["targets"])
+    print(f"wrote {args.out}/report.md, report.json, sweep.csv and figures in "
+          f"{report['seconds']:.1f} s; largest calibration-target error {worst:.1f} %")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="frogswim", description="Anuran swimming model of Richards (2008).")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -107,7 +161,38 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=24, help="frames through the stroke")
     p.add_argument("--out", required=True, help="output GIF file")
     p.set_defaults(func=cmd_animate)
+
+    p = sub.add_parser("sweep", help="the paper's performance space: sweep.csv and maps")
+    p.add_argument("--config", help="YAML file merged over configs/xenopus.yaml")
+    p.add_argument("--n", type=_grid_steps, default=33, help="grid steps per axis (default 33)")
+    p.add_argument("--phase", type=float, nargs="+", default=[0.0], help="rotation lag(s)")
+    p.add_argument("--out", required=True, help="output directory")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("calibrate", help="fit the unpublished morphology to the paper's results")
+    p.add_argument("--config", help="YAML file merged over configs/xenopus.yaml")
+    p.add_argument("--spec", help="calibration spec (default configs/calibration.yaml)")
+    p.add_argument("--starts", type=int, default=5, help="least-squares starting points")
+    p.add_argument("--out", help="write the fits as JSON")
+    p.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("reproduce", help="regenerate the paper's simulation results and a report")
+    p.add_argument("--config", help="YAML file merged over configs/xenopus.yaml")
+    p.add_argument("--n", type=_grid_steps, default=33, help="grid steps per axis (default 33)")
+    p.add_argument("--draws", type=int, default=500, help="C_D sensitivity draws")
+    p.add_argument("--out", required=True, help="output directory")
+    p.set_defaults(func=cmd_reproduce)
     return parser
+
+
+def _grid_steps(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid grid size {text!r}") from None
+    if n < 2:
+        raise argparse.ArgumentTypeError(f"must be >= 2 (got {n})")
+    return n
 
 
 def main(argv: list[str] | None = None) -> int:

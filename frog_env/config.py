@@ -123,6 +123,17 @@ class Leg(Section):
     segment_inertia: str = _choice(("textbook", "paper"), "cylinder inertia about its centre")
 
 
+@dataclass(frozen=True)
+class Readings(Section):
+    """Readings of the paper where it is open (MODEL.md §7); the defaults are MODEL.md's
+    decisions, the alternatives are what calibration compares them with."""
+
+    _name = "readings"
+    velocity_reference: str = _choice(("com", "body"), "velocity reported: whole-frog COM or a point on the body")
+    eq1_feet: str = _choice(("per_foot", "both_feet"), "Eq. 1 is per foot (x2) or already counts both")
+    widths: str = _choice(("half", "full"), "foot.*_half_width enter Eq. 1-2 as half or as full widths")
+
+
 def _even_steps(n: float) -> bool:
     return n >= 4 and n % 2 == 0
 
@@ -145,6 +156,7 @@ class Config:
     foot: Foot
     stroke: Stroke
     leg: Leg
+    readings: Readings
     numerics: Numerics
 
     def to_dict(self) -> dict[str, dict[str, float]]:
@@ -152,7 +164,7 @@ class Config:
 
 
 _SECTION_TYPES = {"fluid": Fluid, "body": Body, "foot": Foot, "stroke": Stroke, "leg": Leg,
-                  "numerics": Numerics}
+                  "readings": Readings, "numerics": Numerics}
 
 
 def default_config_path() -> Path:

@@ -66,6 +66,8 @@ class Parameters(NamedTuple):
     foot_drag_coefficient: float
     duration: float
     lateral_ratio: float
+    drag_feet: float  # feet counted by Eq. 1's factor: 2 (per foot, MODEL.md) or 1
+    body_reference: bool  # report the velocity of a point on the body, not of the COM
 
 
 class LegParameters(NamedTuple):
@@ -152,11 +154,11 @@ def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
         p.density, p.foot_drag_coefficient)
     drag_body = body_drag(v, p.density, p.frontal_area, p.body_drag_coefficient)
     body_inertia = p.body_mass * (1.0 + p.body_added_mass_coefficient)
-    # §4 with Eq. 1 per foot (x2) and Eq. 2's dv_n/dt term moved to the left-hand side.
-    dv = (2.0 * (drag_t + drag_r) + 2.0 * m11 * dv_t + amass_rot + drag_body) / (
-        body_inertia + 2.0 * m11)
+    # §4 with Eq. 1 per foot (times drag_feet = 2) and Eq. 2's dv_n/dt term moved left.
+    drag_t, drag_r = p.drag_feet * drag_t, p.drag_feet * drag_r
+    dv = (drag_t + drag_r + 2.0 * m11 * dv_t + amass_rot + drag_body) / (body_inertia + 2.0 * m11)
     amass_trans = 2.0 * m11 * (dv_t - dv)  # Eq. 2, dv_n/dt term
-    return dv, 2.0 * drag_t, 2.0 * drag_r, amass_trans, amass_rot, drag_body
+    return dv, drag_t, drag_r, amass_trans, amass_rot, drag_body
 
 
 @_jit
@@ -231,14 +233,14 @@ def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work
             f_next = _forces_at(v_next, states, 2 * k + 2, p)
             if v_next > peak_v:
                 peak_v, peak_t = v_next, t + h
-            if f[0] > 0.0 and f_next[0] <= 0.0:  # a maximum inside (t, t + h)
-                s = f[0] / (f[0] - f_next[0])
-                hermite = (v * (1 + 2 * s) * (1 - s) ** 2 + h * f[0] * s * (1 - s) ** 2
-                           + v_next * s * s * (3 - 2 * s) - h * f_next[0] * s * s * (1 - s))
-                if hermite > peak_v:
-                    peak_v, peak_t = hermite, t + s * h
+            between, offset = _hermite_peak(v, f[0], v_next, f_next[0], h)
+            if between > peak_v:
+                peak_v, peak_t = between, t + offset
             v, f, t = v_next, f_next, t + h
-        _write_summary(summary[i], p.duration, h, peak_v, peak_t, v, x, thrust, drag, amass,
+        glide_v = v
+        if p.body_reference:
+            peak_v, peak_t, glide_v = _body_point_velocity(h, V, states, velocity, acceleration, p, lp)
+        _write_summary(summary[i], p.duration, h, peak_v, peak_t, glide_v, x, thrust, drag, amass,
                        (imp_dt, imp_dr, imp_at, imp_ar, imp_bd), impulse_first_half)
         if with_work:
             _write_work(summary[i], series[i, 11:14], h, V, states, velocity, acceleration, p, lp)
@@ -246,6 +248,60 @@ def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work
             summary[i, N_SUMMARY - len(WORK_SUMMARIES):] = np.nan
             series[i, 11:14] = np.nan
     return summary, series
+
+
+@_jit
+def _hermite_peak(v0, a0, v1, a1, h):
+    """Largest value (and its offset) of the cubic Hermite interpolant of (v, dv/dt) on one
+    step, where dv/dt falls through zero inside it; (-inf, 0) where it does not."""
+    if not (a0 > 0.0 and a1 <= 0.0):
+        return -np.inf, 0.0
+    s = a0 / (a0 - a1)
+    value = (v0 * (1 + 2 * s) * (1 - s) ** 2 + h * a0 * s * (1 - s) ** 2
+             + v1 * s * s * (3 - 2 * s) - h * a1 * s * s * (1 - s))
+    return value, s * h
+
+
+@_jit
+def _leg_momentum(t, trans, state, p, lp):
+    """Forward momentum of both legs relative to the body and its rate (kg m/s, N), from
+    the segments' centres of mass (MODEL.md §7: the legs swing aft as the body surges)."""
+    theta, omega, domega = state[2], state[3], state[7]
+    px, py, vx, vy, ax, ay = ankle_path(t, p.duration, trans, p.lateral_ratio,
+                                        lp.ankle_start_forward, lp.ankle_start_lateral)
+    phi1, phi2, w1, w2, alpha1, alpha2, _ = two_link_inverse_kinematics(
+        px, py, vx, vy, ax, ay, lp.thigh_length, lp.shank_length)
+    s1, c1, s2, c2 = np.sin(phi1), np.cos(phi1), np.sin(phi2), np.cos(phi2)
+    l1, l2, r3 = lp.thigh_length, lp.shank_length, lp.foot_com
+    knee_v, knee_a = -l1 * s1 * w1, -l1 * (c1 * w1 * w1 + s1 * alpha1)
+    v_thigh, a_thigh = 0.5 * knee_v, 0.5 * knee_a
+    v_shank = knee_v - 0.5 * l2 * s2 * w2
+    a_shank = knee_a - 0.5 * l2 * (c2 * w2 * w2 + s2 * alpha2)
+    v_foot = vx - r3 * np.sin(theta) * omega
+    a_foot = ax - r3 * (np.cos(theta) * omega * omega + np.sin(theta) * domega)
+    momentum = lp.thigh_mass * v_thigh + lp.shank_mass * v_shank + lp.foot_mass * v_foot
+    rate = lp.thigh_mass * a_thigh + lp.shank_mass * a_shank + lp.foot_mass * a_foot
+    return 2.0 * momentum, 2.0 * rate
+
+
+@_jit
+def _body_point_velocity(h, trans, states, velocity, acceleration, p, lp):
+    """(peak, its time, end) of the velocity of a point on the body: the COM velocity less
+    the legs' share, v - P_legs / m (the COM does not move when the legs swing aft alone)."""
+    steps = velocity.shape[0] - 1
+    peak, peak_t, v_prev, a_prev = -np.inf, 0.0, 0.0, 0.0
+    for k in range(steps + 1):
+        momentum, rate = _leg_momentum(k * h, trans, states[2 * k], p, lp)
+        v_k = velocity[k] - momentum / p.body_mass
+        a_k = acceleration[k] - rate / p.body_mass
+        if v_k > peak:
+            peak, peak_t = v_k, k * h
+        if k > 0:
+            between, offset = _hermite_peak(v_prev, a_prev, v_k, a_k, h)
+            if between > peak:
+                peak, peak_t = between, (k - 1) * h + offset
+        v_prev, a_prev = v_k, a_k
+    return peak, peak_t, v_prev
 
 
 @_jit
@@ -269,7 +325,7 @@ def _write_work(out, joint_power, h, trans, states, velocity, acceleration, p, l
         extension_max = max(extension_max, extension)
         n_foot, q_foot = foot_normal_load(v_t - v, omega, dv_t - a, domega, sin_theta,
                                           p.base_half_width, p.tip_half_width, p.foot_length,
-                                          p.density, p.foot_drag_coefficient)
+                                          p.density, p.foot_drag_coefficient * p.drag_feet / 2.0)
         # Normal velocity and acceleration of each segment's proximal end (hip, knee),
         # absolute: the body's motion along x plus the leg's own.
         s1, c1, s2, c2 = np.sin(phi1), np.cos(phi1), np.sin(phi2), np.cos(phi2)

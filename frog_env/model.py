@@ -171,18 +171,22 @@ class FrogModel:
 
     def __init__(self, config: Config):
         self.config = config
+        readings = config.readings
+        width = 2.0 if readings.widths == "full" else 1.0  # the widths Eq. 1-2 are given
         self.params = dynamics.Parameters(
             density=config.fluid.density,
             body_mass=config.body.mass,
             frontal_area=config.body.frontal_area,
             body_drag_coefficient=config.body.drag_coefficient,
             body_added_mass_coefficient=config.body.added_mass_coefficient,
-            base_half_width=config.foot.base_half_width,
-            tip_half_width=config.foot.tip_half_width,
+            base_half_width=width * config.foot.base_half_width,
+            tip_half_width=width * config.foot.tip_half_width,
             foot_length=config.foot.length,
             foot_drag_coefficient=config.foot.drag_coefficient,
             duration=config.stroke.duration,
             lateral_ratio=config.stroke.lateral_ratio,
+            drag_feet=2.0 if readings.eq1_feet == "per_foot" else 1.0,
+            body_reference=readings.velocity_reference == "body",
         )
         self.leg_params = _leg_parameters(config)
         self.steps = config.numerics.steps
@@ -209,8 +213,8 @@ class FrogModel:
         summary, series_out = dynamics.integrate_strokes(
             inputs[0], inputs[1], np.pi * inputs[2], inputs[3], self.params, self.leg_params,
             self.steps, series, work)
-        if work:
-            self._check_reach(inputs, summary[:, _SUMMARY_INDEX["leg_extension_max"]])
+        if work or self.params.body_reference:
+            self._check_reach(inputs)
         channels = None
         if series:
             channels = _derived_series({name: series_out[:, j].reshape(shape + (-1,))
@@ -218,8 +222,17 @@ class FrogModel:
                                         if work or not name.startswith("joint_power")})
         return StrokeResult(inputs, summary, self.t, shape, channels, work)
 
-    def _check_reach(self, inputs, extension):
-        beyond = np.flatnonzero(~(extension < 1.0))
+    def leg_extension(self, trans):
+        """Largest hip-ankle distance over the stroke / (thigh + shank). The ankle moves on
+        a straight line, so the farthest point is one of its ends."""
+        leg, stroke = self.config.leg, self.config.stroke
+        travel = self.ankle_travel(np.asarray(trans, dtype=float))
+        ends = [np.hypot(leg.ankle_start_forward - d, leg.ankle_start_lateral + stroke.lateral_ratio * d)
+                for d in (0.0 * travel, travel)]
+        return np.maximum(*ends) / (leg.thigh_length + leg.shank_length)
+
+    def _check_reach(self, inputs):
+        beyond = np.flatnonzero(~(self.leg_extension(inputs[0]) < 1.0))
         if beyond.size:
             i = beyond[0]
             leg = self.config.leg

@@ -121,3 +121,22 @@ def test_paper_inertia_switch(model):
     assert paper.leg_params.thigh_inertia == pytest.approx(m * (l**2 / 16 + r**2 / 12))
     assert model.leg_params.thigh_inertia == pytest.approx(m * (l**2 / 12 + r**2 / 4))
     assert paper.simulate(0.8, 60).joint_work_internal != model.simulate(0.8, 60).joint_work_internal
+
+
+def test_reach_check_uses_the_path_ends(model):
+    """The ankle moves on a line, so its farthest point from the hip is an end: the check's
+    closed form equals the largest extension sampled by the kernel's inverse kinematics."""
+    trans = np.linspace(0, 0.8, 9)
+    res = model.simulate(trans, 30.0, series=False)
+    np.testing.assert_allclose(model.leg_extension(trans), res.leg_extension_max, rtol=1e-12)
+
+
+def test_body_point_reading_moves_faster_than_the_com(model):
+    """While the legs swing aft the body runs ahead of the COM (MODEL.md §7 reading)."""
+    body = model.with_overrides({"readings": {"velocity_reference": "body"}})
+    com, point = model.simulate(0.8, 60.0, work=False), body.simulate(0.8, 60.0, work=False)
+    assert point.peak_velocity > com.peak_velocity
+    leg = model.config.leg
+    legs_fraction = 2 * (leg.thigh_mass + leg.shank_mass + leg.foot_mass) / model.config.body.mass
+    # "roughly the legs' mass fraction times their aft velocity" (feet at most 0.8 m/s).
+    assert point.peak_velocity - com.peak_velocity < legs_fraction * 0.8

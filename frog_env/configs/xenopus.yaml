@@ -8,24 +8,25 @@ fluid:
 body:
   mass: 0.0255                 # 25.5 g, mean adult male (MODEL.md §1)
   length: 0.061                # 6.1 cm snout-vent length, likewise
-  # Ellipse of 2.8 cm x 1.8 cm (body width x depth of a 6.1 cm SVL frog): pi/4 * 2.8 * 1.8 cm^2.
-  frontal_area: 2.0e-4
+  # Calibrated (frogswim calibrate, reading "decisions"; bounds in configs/calibration.yaml):
+  # an ellipse of 3.2 cm x 2.4 cm, on the upper bound of the fit.
+  frontal_area: 6.0e-4
   drag_coefficient: 0.14       # C_D,body (MODEL.md §1)
   added_mass_coefficient: 0.2  # C_amass (MODEL.md §1)
 
 foot:
-  # Half-widths (mid-axis to edge, MODEL.md §1 decision) of the webbed foot: narrow at the
-  # ankle, a spread web of ~2.4 cm at the toe tips.
-  base_half_width: 0.0038
-  tip_half_width: 0.0158
-  # Largest tip speed c*W_r,max = 2.3 m/s at W_r,max = 60 rad/s (MODEL.md §2): c = 2.3/60.
-  length: 0.0348
+  # Half-widths (mid-axis to edge, MODEL.md §1 decision) of the webbed foot, and its length:
+  # calibrated (frogswim calibrate). A 7 mm wide heel, a 3.2 cm web at the toe tips and
+  # 3.4 cm of foot (the measured tip speed 2.3 m/s at 60 rad/s suggests 3.8 cm).
+  base_half_width: 0.00372
+  tip_half_width: 0.01608
+  length: 0.03401
   drag_coefficient: 2.0        # C_D of a flat plate, top of the paper's 1.1-2.0 range
 
 stroke:
-  # Power stroke of a fast kick; with V_t,max = 0.8 m/s it gives an aft foot travel
-  # A_t = 2 t V_t / pi = 6.1 cm, about the length of the extending leg.
-  duration: 0.0584
+  # Calibrated (frogswim calibrate): 54 ms. At V_t,max the foot travels A_t = 2 t V_t / pi
+  # = 2.7 cm aft, and at W_r,max it turns A_r = 2 t W_r / pi = 118 deg.
+  duration: 0.05368
   max_translational_velocity: 0.8   # V_t,max, the largest measured in live frogs (MODEL.md §2)
   max_rotational_velocity: 60.0     # W_r,max, likewise
   lateral_ratio: 0.0                # lambda = v_l / v_t (MODEL.md §2 decision: 0, as the paper)
@@ -50,6 +51,13 @@ leg:
   # Inertia of a cylinder about its centre: "textbook" m (l^2/12 + r^2/4) (MODEL.md §5
   # decision) or "paper", Richards (2008) Appendix B: m (l^2/16 + r^2/12).
   segment_inertia: textbook
+
+readings:
+  # Where the paper is open (MODEL.md §7). Defaults are MODEL.md's decisions; `frogswim
+  # calibrate` fits the alternatives side by side.
+  velocity_reference: com   # com: the forward model's whole-frog COM | body: a point on the body
+  eq1_feet: per_foot        # per_foot: Eq. 1 is one foot's, doubled | both_feet: not doubled
+  widths: half              # half: Eq. 1-2 take the half-widths | full: they take 2x (full widths)
 
 numerics:
   # Fixed RK4 steps per power stroke. The convergence study (python benchmarks/convergence.py)
