@@ -138,6 +138,23 @@ def cmd_reproduce(args) -> None:
           f"{report['seconds']:.1f} s; largest calibration-target error {worst:.1f} %")
 
 
+def cmd_train(args) -> None:
+    from frog_agents.train import train
+
+    model = train(args.config, args.out, timesteps=args.timesteps, seed=args.seed, resume=args.resume)
+    print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / 'model.zip'}")
+
+
+def cmd_evaluate(args) -> None:
+    from frog_agents.evaluate import evaluate
+
+    result = evaluate(args.run_dir)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print((Path(args.run_dir) / "evaluation.md").read_text())
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="frogswim", description="Anuran swimming model of Richards (2008).")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -182,6 +199,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--draws", type=int, default=500, help="C_D sensitivity draws")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("train", help="train PPO from an RL-Zoo-style config (needs .[agents])")
+    p.add_argument("--config", required=True, help="e.g. configs/ppo_peak_velocity.yaml")
+    p.add_argument("--timesteps", type=int, help="override the config's n_timesteps")
+    p.add_argument("--seed", type=int, help="override the config's seed")
+    p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint")
+    p.add_argument("--out", required=True, help="run directory")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("evaluate", help="learned stroke vs grid optimum vs live frogs")
+    p.add_argument("run_dir", help="a training run directory")
+    p.add_argument("--json", action="store_true", help="print the evaluation as JSON")
+    p.set_defaults(func=cmd_evaluate)
     return parser
 
 
@@ -199,11 +229,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         args.func(args)
+    except ModuleNotFoundError as exc:
+        print(f"frogswim: error: {exc.name} is not installed (pip install -e \".[agents]\")",
+              file=sys.stderr)
+        return EXIT_USAGE
     except (UsageError, ConfigError, ValueError) as exc:
         print(f"frogswim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as exc:
-        print(f"frogswim: error: {exc.filename}: {exc.strerror}", file=sys.stderr)
+        message = f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc)
+        print(f"frogswim: error: {message}", file=sys.stderr)
         return EXIT_USAGE
     return 0
 

@@ -117,6 +117,13 @@ class StrokeResult:
     def keys(self) -> list[str]:
         return ["t", *self.INPUTS, *self._summary_names(), *self._series]
 
+    def columns(self) -> dict[str, np.ndarray]:
+        """Inputs and summaries as flat (n,) arrays over the batch, by name (no copies)."""
+        out = dict(zip(self.INPUTS, self._inputs))
+        out.update(zip(self._summary_names(), self._summary.T if self.with_work
+                       else self._summary[:, :len(SUMMARY_FIELDS) - len(WORK_FIELDS)].T))
+        return out
+
     def summary(self, index=()) -> dict[str, float]:
         """Inputs and summaries of one stroke (index into the batch shape) as plain floats."""
         index = index if isinstance(index, tuple) else (index,)

@@ -44,10 +44,11 @@ class FrogSwimVecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, info = self.vector_env.step(self._actions)
         dones = terminated | truncated
-        keys = [k for k in info if k not in _NOT_PER_ENV]
-        columns = [np.asarray(info[k]).tolist() for k in keys]
-        infos = [dict(zip(keys, row)) for row in zip(*columns)]
-        for i, env_info in enumerate(infos):
+        keys = [k for k in info if k not in _NOT_PER_ENV and k != "action_clipped"]
+        rows = np.column_stack([info[k] for k in keys]).tolist()  # one conversion for all
+        infos = [dict(zip(keys, row)) for row in rows]
+        for i, (env_info, clipped) in enumerate(zip(infos, info["action_clipped"].tolist())):
+            env_info["action_clipped"] = clipped
             env_info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if dones[i]:
                 env_info["terminal_observation"] = info["final_obs"][i]

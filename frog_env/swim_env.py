@@ -18,7 +18,7 @@ from . import dynamics
 from .config import Config
 from .model import FrogModel, load_model
 
-REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance")
+REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance", "target_speed")
 PHASE_RANGE = 0.5  # the action's phase spans [-0.5, 0.5] of the stroke
 SPEED_BOUND = 10.0  # m/s: observation bound, ~8x the fastest published Xenopus stroke
 
@@ -65,7 +65,8 @@ def _checked_action(action, shape) -> tuple[np.ndarray, np.ndarray]:
 class _FrogSwimTask:
     """What the single and the vector env share: arguments, spaces, stroke -> reward."""
 
-    def _setup(self, reward, strokes, glide_duration, config, start_speed, render_mode):
+    def _setup(self, reward, strokes, glide_duration, config, start_speed, render_mode,
+               fixed_phase, target_speed):
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {reward!r})")
         if isinstance(strokes, bool) or not isinstance(strokes, (int, np.integer)) or strokes < 1:
@@ -77,6 +78,13 @@ class _FrogSwimTask:
         if not (math.isfinite(low) and math.isfinite(high) and 0 <= low <= high <= SPEED_BOUND):
             raise ValueError(f"start_speed must be a speed in [0, {SPEED_BOUND:g}] m/s or a range "
                              f"(low, high) with 0 <= low <= high <= {SPEED_BOUND:g} (got {start_speed!r})")
+        if fixed_phase is not None and not (isinstance(fixed_phase, (int, float))
+                                            and abs(fixed_phase) <= PHASE_RANGE):
+            raise ValueError(f"fixed_phase must be None or a number in [-{PHASE_RANGE}, {PHASE_RANGE}] "
+                             f"(got {fixed_phase!r})")
+        if not (isinstance(target_speed, (int, float)) and math.isfinite(target_speed)
+                and 0 <= target_speed <= SPEED_BOUND):
+            raise ValueError(f"target_speed must be a speed in [0, {SPEED_BOUND:g}] m/s (got {target_speed!r})")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None "
                              f"(got {render_mode!r})")
@@ -84,6 +92,8 @@ class _FrogSwimTask:
         self._strokes = int(strokes)
         self._glide_duration = float(glide_duration)
         self._start_speed = (float(low), float(high))
+        self._fixed_phase = None if fixed_phase is None else float(fixed_phase)
+        self._target_speed = float(target_speed)
         self._model = config if isinstance(config, FrogModel) else load_model(config)
         self._with_work = reward == "efficiency"
         self.render_mode = render_mode
@@ -99,9 +109,40 @@ class _FrogSwimTask:
     def model(self) -> FrogModel:
         return self._model
 
+    @property
+    def fixed_phase(self) -> float | None:
+        return self._fixed_phase
+
+    @property
+    def strokes_per_episode(self) -> int:
+        return self._strokes
+
+    def episode_returns(self, trans, rot, phase) -> np.ndarray:
+        """Returns of whole episodes that repeat one constant stroke each (trans m/s, rot
+        rad/s, phase; broadcast arrays), batched: this env's glides and rewards, from the
+        middle of its `start_speed` range. What a scripted constant-stroke policy earns."""
+        trans, rot, phase = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (trans, rot, phase)))
+        if self._fixed_phase is not None:
+            phase = np.full_like(trans, self._fixed_phase)
+        speed = np.full(trans.shape, 0.5 * sum(self._start_speed))
+        total = np.zeros(trans.shape)
+        for stroke in range(self._strokes):
+            res = self._model.simulate(trans, rot, phase, speed, series=False, work=self._with_work)
+            last = stroke == self._strokes - 1
+            end, glide_distance = (res.glide_velocity, 0.0 * speed) if last else self._glide(res.glide_velocity)
+            summary = {"peak_velocity": res.peak_velocity, "glide_velocity": res.glide_velocity,
+                       "distance": res.distance, "efficiency": res.efficiency if self._with_work else None}
+            total += self._reward_of(summary, glide_distance, end)
+            speed = end
+        return total
+
     def action_to_stroke(self, action):
-        """(trans m/s, rot rad/s, phase) of an action, with this env's maxima."""
-        return action_to_stroke(action, self._max_trans, self._max_rot)
+        """(trans m/s, rot rad/s, phase) of an action, with this env's maxima (and its
+        `fixed_phase`, if set, in place of the action's phase)."""
+        trans, rot, phase = action_to_stroke(action, self._max_trans, self._max_rot)
+        if self._fixed_phase is not None:
+            phase = np.full_like(phase, self._fixed_phase)
+        return trans, rot, phase
 
     def stroke_to_action(self, trans, rot, phase):
         """The action of a stroke given in physical units, with this env's maxima."""
@@ -117,9 +158,11 @@ class _FrogSwimTask:
             return velocity, 0.0 * velocity
         return dynamics.glide(velocity, self._glide_duration, self._model.params)
 
-    def _reward_of(self, summary, glide_distance):
+    def _reward_of(self, summary, glide_distance, end_speed):
         if self._reward == "distance":
             return summary["distance"] + glide_distance
+        if self._reward == "target_speed":
+            return -abs(end_speed - self._target_speed)
         return summary[self._reward]
 
     def _observation(self, speed, strokes_done, peak, glide):
@@ -153,7 +196,7 @@ class FrogSwimEnv(_FrogSwimTask, gym.Env):
     |-----|-----------------------------------------------|-----|-----|-----------------------------|-------|
     | 0   | peak aft foot translational velocity V_t      | -1  | 1   | [0, V_t,max]                | m/s   |
     | 1   | peak foot rotational velocity W_r             | -1  | 1   | [0, W_r,max]                | rad/s |
-    | 2   | rotation lag behind translation (phase)       | -1  | 1   | [-0.5, 0.5] of the stroke   | 1     |
+    | 2   | rotation lag behind translation (phase)       | -1  | 1   | [-0.5, 0.5] of the stroke (or `fixed_phase`) | 1 |
 
     `env.unwrapped.action_to_stroke(action)` and `stroke_to_action(trans, rot, phase)`
     convert between the two.
@@ -177,13 +220,18 @@ class FrogSwimEnv(_FrogSwimTask, gym.Env):
     - `"glide_velocity"`: the body velocity at the stroke's end, entering the glide, m/s;
     - `"efficiency"`: COM work / net joint work of both legs (0 when the joint work is not
       positive; MODEL.md §5);
-    - `"distance"`: the distance covered in the stroke and the glide after it, m.
+    - `"distance"`: the distance covered in the stroke and the glide after it, m;
+    - `"target_speed"`: -|v - target_speed|, v the speed the stroke (and its glide) hands
+      on to the next stroke, m/s: reach a cruising speed quickly and hold it.
+    With the phase free, `"efficiency"` has needles: weak strokes whose net joint work
+    nearly cancels (the legs' own inertia giving back what the water took) reach any
+    ratio. The paper's efficiency maps are at phase 0: `fixed_phase=0.0` restores them.
     `info` holds every summary of the stroke (`model.simulate(...).summary()`, e.g.
     `info["peak_velocity"]`, `info["impulse_rotational"]`; the work summaries only with
     `reward="efficiency"`, which alone needs the legs' inverse dynamics), the stroke in
     physical units (`trans`, `rot`, `phase`, `v0`), `glide_end_speed`, `glide_distance`,
-    `action_clipped` and `reward_<name>` for every cheap reward, so that rewards can be
-    recombined offline.
+    `action_clipped` and `reward_<name>` for every reward but efficiency, so that rewards
+    can be recombined offline.
 
     ## Starting State
     The body's speed is `start_speed` (default 0: from rest, as in all the paper's
@@ -202,12 +250,14 @@ class FrogSwimEnv(_FrogSwimTask, gym.Env):
 
     | Parameter        | Type                    | Default           | Description |
     |------------------|-------------------------|-------------------|-------------|
-    | `reward`         | str                     | `"peak_velocity"` | `"peak_velocity"`, `"glide_velocity"`, `"efficiency"` or `"distance"` |
+    | `reward`         | str                     | `"peak_velocity"` | `"peak_velocity"`, `"glide_velocity"`, `"efficiency"`, `"distance"` or `"target_speed"` |
     | `strokes`        | int                     | `1`               | power strokes per episode |
     | `glide_duration` | float                   | `0.0`             | s of passive glide after each stroke |
     | `config`         | str, dict, Config, FrogModel, None | `None`  | as `frog_env.load_model`; None = shipped defaults |
     | `start_speed`    | float or (float, float) | `0.0`             | body speed at reset, or a uniform range, m/s |
     | `render_mode`    | str or None             | `None`            | `"rgb_array"`: top view of the frog at the stroke's end |
+    | `fixed_phase`    | float or None           | `None`            | rotation lag used for every stroke (action 2 then ignored) |
+    | `target_speed`   | float                   | `0.5`             | m/s, for `reward="target_speed"` |
 
     ## Version History
     * v0: initial version.
@@ -217,8 +267,10 @@ class FrogSwimEnv(_FrogSwimTask, gym.Env):
 
     def __init__(self, reward: str = "peak_velocity", strokes: int = 1, glide_duration: float = 0.0,
                  config: str | dict | Config | FrogModel | None = None,
-                 start_speed: float | tuple[float, float] = 0.0, render_mode: str | None = None):
-        self._setup(reward, strokes, glide_duration, config, start_speed, render_mode)
+                 start_speed: float | tuple[float, float] = 0.0, render_mode: str | None = None,
+                 fixed_phase: float | None = None, target_speed: float = 0.5):
+        self._setup(reward, strokes, glide_duration, config, start_speed, render_mode,
+                    fixed_phase, target_speed)
         self.action_space = self._single_action_space
         self.observation_space = self._single_observation_space
         self._speed, self._strokes_done, self._last_stroke = 0.0, 0, None
@@ -234,18 +286,19 @@ class FrogSwimEnv(_FrogSwimTask, gym.Env):
         (a_trans, a_rot, a_phase), clipped = _checked_single_action(action)
         trans = (a_trans + 1.0) / 2.0 * self._max_trans  # as action_to_stroke, on floats
         rot = (a_rot + 1.0) / 2.0 * self._max_rot
-        phase = a_phase * PHASE_RANGE
+        phase = a_phase * PHASE_RANGE if self._fixed_phase is None else self._fixed_phase
         res = self._model.simulate(trans, rot, phase, self._speed, series=False, work=self._with_work)
         info = res.summary()
         self._strokes_done += 1
         terminated = self._strokes_done >= self._strokes
         end_speed, glide_distance = (info["glide_velocity"], 0.0) if terminated else (
             float(x) for x in self._glide(info["glide_velocity"]))
-        reward = float(self._reward_of(info, glide_distance))
+        reward = float(self._reward_of(info, glide_distance, end_speed))
         info.update(glide_end_speed=end_speed, glide_distance=glide_distance,
                     action_clipped=clipped, reward_peak_velocity=info["peak_velocity"],
                     reward_glide_velocity=info["glide_velocity"],
-                    reward_distance=info["distance"] + glide_distance)
+                    reward_distance=info["distance"] + glide_distance,
+                    reward_target_speed=-abs(end_speed - self._target_speed))
         self._last_stroke = (trans, rot, phase)
         self._speed = end_speed
         obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], info["glide_velocity"])
@@ -283,10 +336,12 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
 
     def __init__(self, num_envs: int = 1, reward: str = "peak_velocity", strokes: int = 1,
                  glide_duration: float = 0.0, config: str | dict | Config | FrogModel | None = None,
-                 start_speed: float | tuple[float, float] = 0.0, render_mode: str | None = None):
+                 start_speed: float | tuple[float, float] = 0.0, render_mode: str | None = None,
+                 fixed_phase: float | None = None, target_speed: float = 0.5):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1 (got {num_envs!r})")
-        self._setup(reward, strokes, glide_duration, config, start_speed, render_mode)
+        self._setup(reward, strokes, glide_duration, config, start_speed, render_mode,
+                    fixed_phase, target_speed)
         self.num_envs = int(num_envs)
         self.single_action_space = self._single_action_space
         self.single_observation_space = self._single_observation_space
@@ -308,20 +363,23 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         actions, clipped = _checked_action(actions, (self.num_envs, 3))
         trans, rot, phase = self.action_to_stroke(actions)
         res = self._model.simulate(trans, rot, phase, self._speed, series=False, work=self._with_work)
-        info = {name: res[name] for name in res.keys() if name != "t"}
+        info = res.columns()
         self._strokes_done += 1
         terminated = self._strokes_done >= self._strokes
-        glide_end, glide_distance = self._glide(res.glide_velocity)
-        end_speed = np.where(terminated, res.glide_velocity, glide_end)
-        glide_distance = np.where(terminated, 0.0, glide_distance)
-        summary = {"peak_velocity": res.peak_velocity, "glide_velocity": res.glide_velocity,
-                   "efficiency": info.get("efficiency"), "distance": res.distance}
-        rewards = self._reward_of(summary, glide_distance).astype(np.float64)
+        glide = info["glide_velocity"]
+        if self._glide_duration == 0.0 or terminated.all():
+            end_speed, glide_distance = glide.copy(), np.zeros(self.num_envs)
+        else:
+            glide_end, glide_distance = self._glide(glide)
+            end_speed = np.where(terminated, glide, glide_end)
+            glide_distance = np.where(terminated, 0.0, glide_distance)
+        rewards = np.asarray(self._reward_of(info, glide_distance, end_speed), dtype=np.float64)
         info.update(glide_end_speed=end_speed, glide_distance=glide_distance, action_clipped=clipped,
-                    reward_peak_velocity=res.peak_velocity, reward_glide_velocity=res.glide_velocity,
-                    reward_distance=res.distance + glide_distance)
+                    reward_peak_velocity=info["peak_velocity"], reward_glide_velocity=glide,
+                    reward_distance=info["distance"] + glide_distance,
+                    reward_target_speed=-np.abs(end_speed - self._target_speed))
         self._last_stroke = np.stack([trans, rot, phase], axis=-1)
-        obs = self._observation(end_speed, self._strokes_done, res.peak_velocity, res.glide_velocity)
+        obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], glide)
         self._speed = end_speed.copy()  # reset below must not touch info["glide_end_speed"]
         if terminated.any():
             final_obs = np.full(self.num_envs, None, dtype=object)

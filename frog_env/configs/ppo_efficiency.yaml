@@ -1,0 +1,28 @@
+# PPO on FrogSwim-v0, reward "efficiency" (COM work / net joint work), one stroke from rest
+# at phase 0, the protocol of the paper's efficiency maps. With the phase free the ratio
+# has needles at weak strokes whose net joint work nearly cancels (see FrogSwimEnv's
+# docstring), so the phase is fixed: PPO searches trans x rot (its third action is unused).
+FrogSwim-v0:
+  env_kwargs:
+    reward: efficiency
+    strokes: 1
+    fixed_phase: 0.0
+  n_envs: 8
+  n_timesteps: 40960     # 80 updates of 512 strokes
+  policy: MlpPolicy
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -0.5
+  n_steps: 64
+  batch_size: 128
+  n_epochs: 10
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  seed: 0
+  eval_freq: 4096
+  n_eval_episodes: 4
+  checkpoint_freq: 4096
+  torch_threads: 1

@@ -1,0 +1,26 @@
+# PPO on FrogSwim-v0, reward "glide_velocity": one stroke per episode, from rest (the paper's
+# protocol), so PPO searches the trans x rot x phase stroke space as a one-step bandit.
+# RL Zoo layout: one block per env id; every PPO key is stable_baselines3.PPO's own.
+FrogSwim-v0:
+  env_kwargs:
+    reward: glide_velocity
+    strokes: 1
+  n_envs: 8
+  n_timesteps: 40960     # 80 updates of 512 strokes
+  policy: MlpPolicy
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -0.5
+  n_steps: 64            # 8 envs x 64 = 512 strokes per update
+  batch_size: 128
+  n_epochs: 10
+  learning_rate: 3.0e-4
+  gamma: 0.99            # irrelevant for one-step episodes
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  seed: 0
+  eval_freq: 4096        # timesteps between EvalCallback evaluations
+  n_eval_episodes: 4
+  checkpoint_freq: 4096  # timesteps between checkpoints
+  torch_threads: 1
