@@ -10,7 +10,7 @@ samples: where dv/dt changes sign, on the cubic Hermite interpolant of (v, dv/dt
 one stroke; it is the accuracy reference of the tests and the benchmark's baseline.
 
 Shapes: the kernel takes 1-D arrays of strokes (n,) and returns summaries (n, N_SUMMARY) and
-time series (n, N_CHANNELS, steps + 1); `frog_env.model` reshapes to the caller's batch.
+time series (N_CHANNELS, steps + 1, n); `frog_env.model` reshapes to the caller's batch.
 """
 import types
 from typing import NamedTuple
@@ -116,6 +116,26 @@ WORK_SUMMARIES = SUMMARIES[SUMMARIES.index("com_work"):]
 N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 
 
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _cos(x):
+    """cos(x) to ~1 ulp by Cody-Waite reduction and Cephes' minimax polynomials. numba has
+    no vector libm here (no SVML), so np.cos would keep the kernel's loop over strokes from
+    being vectorized; this arithmetic-only version lets it."""
+    quadrant = np.rint(x * (2.0 / np.pi))
+    y = x - quadrant * 1.5707963267341256 - quadrant * 6.077100506506192e-11 \
+        - quadrant * 2.0222662487959506e-21
+    z = y * y
+    cos_y = 1.0 - 0.5 * z + z * z * (4.16666666666665929218e-2 + z * (
+        -1.38888888888730564116e-3 + z * (2.48015872987670414957e-5 + z * (
+            -2.75573172723441909470e-7 + z * (2.08761463822329611076e-9
+                                              + z * -1.13826398067944859590e-11)))))
+    sin_y = y + y * z * (-1.66666666666666307295e-1 + z * (8.33333333332211858878e-3 + z * (
+        -1.98412698295895385996e-4 + z * (2.75573136213857245213e-6 + z * (
+            -2.50507477628578072866e-8 + z * 1.58962301576546568060e-10)))))
+    q = quadrant - 4.0 * np.floor(quadrant * 0.25)  # quadrant mod 4, as a float
+    return cos_y * (q == 0.0) - sin_y * (q == 1.0) - cos_y * (q == 2.0) + sin_y * (q == 3.0)
+
+
 @_jit
 def foot_state(t, trans, rot, phi, p):
     """`foot_state_tanh` at time t (see there)."""
@@ -123,7 +143,10 @@ def foot_state(t, trans, rot, phi, p):
     return foot_state_tanh(np.tanh(u), np.tanh(phi), trans, rot, p)
 
 
-@_jit
+_jit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+
+
+@_jit_inline  # inlined into the kernel's loop over strokes, so that it vectorizes
 def foot_state_tanh(tanh_u, tanh_phi, trans, rot, p):
     """The parts of the forces that depend on time only, not on the body's velocity.
 
@@ -132,7 +155,7 @@ def foot_state_tanh(tanh_u, tanh_phi, trans, rot, p):
     omega terms).
     """
     v_t, dv_t, theta, omega, domega = foot_kinematics_tanh(tanh_u, tanh_phi, p.duration, trans, rot)
-    sin_theta = np.sin(theta)
+    sin_theta = _cos(0.5 * np.pi - theta)
     m11, m22, m61 = added_mass_coefficients(
         sin_theta, p.base_half_width, p.tip_half_width, p.foot_length, p.density)
     v_l = p.lateral_ratio * v_t  # §2 decision: v_l = lambda v_t
@@ -140,7 +163,7 @@ def foot_state_tanh(tanh_u, tanh_phi, trans, rot, p):
     return v_t, dv_t, theta, omega, sin_theta, m11, amass_rot, domega
 
 
-@_jit
+@_jit_inline
 def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
     """Every force on the frog at body velocity v, given the foot's `foot_state` (§3-4).
 
@@ -162,13 +185,6 @@ def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
 
 
 @_jit
-def _forces_at(v, states, j, p):
-    """`forces` with the foot's state taken from row j of the kernel's state table."""
-    return forces(v, states[j, 0], states[j, 1], states[j, 3], states[j, 4], states[j, 5],
-                  states[j, 6], p)
-
-
-@_jit
 def _parabolic_peak(y, k, h):
     """Vertex (offset in s, value) of the parabola through y[k-1:k+2]; y[k] at an end."""
     if k == 0 or k == y.shape[0] - 1:
@@ -180,74 +196,127 @@ def _parabolic_peak(y, k, h):
     return delta * h, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * delta
 
 
-def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work):
-    """RK4 over `steps` equal steps for each stroke i of the 1-D inputs; see module doc."""
+def _integrate_chunk(lo, hi, trans_all, rot_all, phi_all, v0_all, p, lp, steps, keep_series,
+                     with_work, tanh_u, series, summary):
+    """RK4 over `steps` equal steps for strokes lo..hi-1 (see the module doc).
+
+    Structure of arrays: the loop over time steps is outside, the loop over strokes inside,
+    on arrays local to the chunk, so that the compiler vectorizes it across strokes.
+    `series` (N_CHANNELS, steps + 1, n or 0) receives the time series when kept.
+    """
+    h = p.duration / steps
+    m = hi - lo
+    trans, rot = trans_all[lo:hi].copy(), rot_all[lo:hi].copy()
+    tanh_phi = np.tanh(phi_all[lo:hi])
+    v = v0_all[lo:hi].copy()
+    velocity, acceleration = np.empty((steps + 1, m)), np.empty((steps + 1, m))
+    thrust, drag, amass = np.empty((steps + 1, m)), np.empty((steps + 1, m)), np.empty((steps + 1, m))
+    x, imp_half = np.zeros(m), np.zeros(m)
+    imp_dt, imp_dr, imp_at, imp_ar, imp_bd = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    for k in range(steps):
+        if k == steps // 2:
+            imp_half[:] = imp_dt + imp_dr + imp_at + imp_ar
+        tu0, tu1, tu2 = tanh_u[2 * k], tanh_u[2 * k + 1], tanh_u[2 * k + 2]
+        v_k, a_k, thrust_k, drag_k, amass_k = velocity[k], acceleration[k], thrust[k], drag[k], amass[k]
+        for j in range(m):
+            tp, V, W, vv = tanh_phi[j], trans[j], rot[j], v[j]
+            s0 = foot_state_tanh(tu0, tp, V, W, p)
+            s1 = foot_state_tanh(tu1, tp, V, W, p)
+            s2 = foot_state_tanh(tu2, tp, V, W, p)
+            f1 = forces(vv, s0[0], s0[1], s0[3], s0[4], s0[5], s0[6], p)
+            v2 = vv + 0.5 * h * f1[0]
+            f2 = forces(v2, s1[0], s1[1], s1[3], s1[4], s1[5], s1[6], p)
+            v3 = vv + 0.5 * h * f2[0]
+            f3 = forces(v3, s1[0], s1[1], s1[3], s1[4], s1[5], s1[6], p)
+            v4 = vv + h * f3[0]
+            f4 = forces(v4, s2[0], s2[1], s2[3], s2[4], s2[5], s2[6], p)
+            v_k[j], a_k[j] = vv, f1[0]
+            drag_k[j], amass_k[j] = f1[1] + f1[2], f1[3] + f1[4]
+            thrust_k[j] = f1[1] + f1[2] + f1[3] + f1[4]
+            x[j] += h / 6.0 * (vv + 2.0 * v2 + 2.0 * v3 + v4)
+            imp_dt[j] += h / 6.0 * (f1[1] + 2.0 * f2[1] + 2.0 * f3[1] + f4[1])
+            imp_dr[j] += h / 6.0 * (f1[2] + 2.0 * f2[2] + 2.0 * f3[2] + f4[2])
+            imp_at[j] += h / 6.0 * (f1[3] + 2.0 * f2[3] + 2.0 * f3[3] + f4[3])
+            imp_ar[j] += h / 6.0 * (f1[4] + 2.0 * f2[4] + 2.0 * f3[4] + f4[4])
+            imp_bd[j] += h / 6.0 * (f1[5] + 2.0 * f2[5] + 2.0 * f3[5] + f4[5])
+            v[j] = vv + h / 6.0 * (f1[0] + 2.0 * f2[0] + 2.0 * f3[0] + f4[0])
+    for j in range(m):  # the last sample, at the end of the stroke
+        s0 = foot_state_tanh(tanh_u[2 * steps], tanh_phi[j], trans[j], rot[j], p)
+        f1 = forces(v[j], s0[0], s0[1], s0[3], s0[4], s0[5], s0[6], p)
+        velocity[steps, j], acceleration[steps, j] = v[j], f1[0]
+        drag[steps, j], amass[steps, j] = f1[1] + f1[2], f1[3] + f1[4]
+        thrust[steps, j] = f1[1] + f1[2] + f1[3] + f1[4]
+    if keep_series:  # from the samples, recomputing the foot's state at each
+        _write_series(series, lo, m, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p)
+    for j in range(m):  # per-stroke summaries from the samples
+        i = lo + j
+        if p.body_reference:
+            peak_v, peak_t, glide_v = _body_point_velocity(h, trans[j], tanh_phi[j], rot[j], tanh_u,
+                                                           velocity[:, j], acceleration[:, j], p, lp)
+        else:
+            peak_v, peak_t = _sampled_peak(velocity[:, j], acceleration[:, j], h)
+            glide_v = v[j]
+        _write_summary(summary[i], p.duration, h, peak_v, peak_t, glide_v, x[j], thrust[:, j],
+                       drag[:, j], amass[:, j], (imp_dt[j], imp_dr[j], imp_at[j], imp_ar[j], imp_bd[j]),
+                       imp_half[j])
+        if with_work:
+            joint_power = series[11:14, :, i] if keep_series else np.empty((3, 0))
+            _write_work(summary[i], joint_power, h, trans[j], rot[j], tanh_phi[j], tanh_u,
+                        velocity[:, j], acceleration[:, j], p, lp)
+        else:
+            summary[i, N_SUMMARY - len(WORK_SUMMARIES):] = np.nan
+            if keep_series:
+                series[11:14, :, i] = np.nan
+
+
+@_jit
+def _write_series(series, lo, m, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p):
+    """The time series of strokes lo..lo+m-1 from their sampled velocities: the forces and
+    the foot's state at each sample, and the displacement by the trapezoid-corrected
+    (cubic Hermite) rule on (v, dv/dt)."""
+    for j in range(m):
+        i, x = lo + j, 0.0
+        for k in range(steps + 1):
+            s0 = foot_state_tanh(tanh_u[2 * k], tanh_phi[j], trans[j], rot[j], p)
+            f = forces(velocity[k, j], s0[0], s0[1], s0[3], s0[4], s0[5], s0[6], p)
+            if k > 0:
+                x += 0.5 * h * (velocity[k - 1, j] + velocity[k, j]) + h * h / 12.0 * (
+                    series[1, k - 1, i] - f[0])
+            series[0, k, i], series[1, k, i], series[2, k, i] = velocity[k, j], f[0], x
+            series[3, k, i], series[4, k, i], series[5, k, i] = f[1], f[2], f[3]
+            series[6, k, i], series[7, k, i] = f[4], f[5]
+            series[8, k, i], series[9, k, i], series[10, k, i] = s0[0], s0[3], s0[2]
+
+
+def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work, chunks):
+    """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes, in
+    `chunks` contiguous blocks (one per thread in the parallel build)."""
     n = trans.shape[0]
     h = p.duration / steps
     summary = np.empty((n, N_SUMMARY))
-    series = np.empty((n, N_CHANNELS, steps + 1 if keep_series else 0))
+    series = np.empty((N_CHANNELS, steps + 1, n if keep_series else 0))
     # tanh(u) on the half-step grid, shared by every stroke (MODEL.md §2: u(t)).
     tanh_u = np.tanh(np.pi * (0.5 * h * np.arange(2 * steps + 1) - 0.5 * p.duration) / p.duration)
-    for i in numba.prange(n):
-        V, W, ph = trans[i], rot[i], phi[i]
-        # The foot's state on the half-step grid: RK4's stages need it at t, t + h/2, t + h.
-        states = np.empty((2 * steps + 1, 8))
-        tanh_phi = np.tanh(ph)
-        for j in range(2 * steps + 1):
-            states[j] = foot_state_tanh(tanh_u[j], tanh_phi, V, W, p)
-        thrust, drag, amass = np.empty(steps + 1), np.empty(steps + 1), np.empty(steps + 1)
-        velocity, acceleration = np.empty(steps + 1), np.empty(steps + 1)
-        # Impulses: drag trans, drag rot, amass trans, amass rot, body drag.
-        imp_dt = imp_dr = imp_at = imp_ar = imp_bd = 0.0
-        v, x, t = v0[i], 0.0, 0.0
-        f = _forces_at(v, states, 0, p)
-        peak_v, peak_t = v, 0.0
-        impulse_first_half = 0.0
-        for k in range(steps + 1):
-            drag[k], amass[k] = f[1] + f[2], f[3] + f[4]
-            velocity[k], acceleration[k] = v, f[0]
-            thrust[k] = drag[k] + amass[k]
-            if keep_series:
-                series[i, 0, k], series[i, 1, k], series[i, 2, k] = v, f[0], x
-                for j in range(1, 6):
-                    series[i, 2 + j, k] = f[j]
-                series[i, 8, k], series[i, 9, k], series[i, 10, k] = (
-                    states[2 * k, 0], states[2 * k, 3], states[2 * k, 2])
-            if k == steps:
-                break
-            if k == steps // 2:
-                impulse_first_half = imp_dt + imp_dr + imp_at + imp_ar
-            v2 = v + 0.5 * h * f[0]
-            f2 = _forces_at(v2, states, 2 * k + 1, p)
-            v3 = v + 0.5 * h * f2[0]
-            f3 = _forces_at(v3, states, 2 * k + 1, p)
-            v4 = v + h * f3[0]
-            f4 = _forces_at(v4, states, 2 * k + 2, p)
-            x += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            imp_dt += h / 6.0 * (f[1] + 2.0 * f2[1] + 2.0 * f3[1] + f4[1])
-            imp_dr += h / 6.0 * (f[2] + 2.0 * f2[2] + 2.0 * f3[2] + f4[2])
-            imp_at += h / 6.0 * (f[3] + 2.0 * f2[3] + 2.0 * f3[3] + f4[3])
-            imp_ar += h / 6.0 * (f[4] + 2.0 * f2[4] + 2.0 * f3[4] + f4[4])
-            imp_bd += h / 6.0 * (f[5] + 2.0 * f2[5] + 2.0 * f3[5] + f4[5])
-            v_next = v + h / 6.0 * (f[0] + 2.0 * f2[0] + 2.0 * f3[0] + f4[0])
-            f_next = _forces_at(v_next, states, 2 * k + 2, p)
-            if v_next > peak_v:
-                peak_v, peak_t = v_next, t + h
-            between, offset = _hermite_peak(v, f[0], v_next, f_next[0], h)
-            if between > peak_v:
-                peak_v, peak_t = between, t + offset
-            v, f, t = v_next, f_next, t + h
-        glide_v = v
-        if p.body_reference:
-            peak_v, peak_t, glide_v = _body_point_velocity(h, V, states, velocity, acceleration, p, lp)
-        _write_summary(summary[i], p.duration, h, peak_v, peak_t, glide_v, x, thrust, drag, amass,
-                       (imp_dt, imp_dr, imp_at, imp_ar, imp_bd), impulse_first_half)
-        if with_work:
-            _write_work(summary[i], series[i, 11:14], h, V, states, velocity, acceleration, p, lp)
-        else:
-            summary[i, N_SUMMARY - len(WORK_SUMMARIES):] = np.nan
-            series[i, 11:14] = np.nan
+    bounds = np.linspace(0, n, chunks + 1).astype(np.int64)
+    for c in numba.prange(chunks):
+        _integrate_chunk(bounds[c], bounds[c + 1], trans, rot, phi, v0, p, lp, steps, keep_series,
+                         with_work, tanh_u, series, summary)
     return summary, series
+
+
+@_jit
+def _sampled_peak(velocity, acceleration, h):
+    """Largest velocity of the stroke: the best sample, or a maximum between two samples
+    located on the cubic Hermite interpolant where dv/dt falls through zero."""
+    peak_v, peak_t = velocity[0], 0.0
+    for k in range(1, velocity.shape[0]):
+        if velocity[k] > peak_v:
+            peak_v, peak_t = velocity[k], k * h
+        between, offset = _hermite_peak(velocity[k - 1], acceleration[k - 1], velocity[k],
+                                        acceleration[k], h)
+        if between > peak_v:
+            peak_v, peak_t = between, (k - 1) * h + offset
+    return peak_v, peak_t
 
 
 @_jit
@@ -285,13 +354,13 @@ def _leg_momentum(t, trans, state, p, lp):
 
 
 @_jit
-def _body_point_velocity(h, trans, states, velocity, acceleration, p, lp):
+def _body_point_velocity(h, trans, tanh_phi, rot, tanh_u, velocity, acceleration, p, lp):
     """(peak, its time, end) of the velocity of a point on the body: the COM velocity less
     the legs' share, v - P_legs / m (the COM does not move when the legs swing aft alone)."""
     steps = velocity.shape[0] - 1
     peak, peak_t, v_prev, a_prev = -np.inf, 0.0, 0.0, 0.0
     for k in range(steps + 1):
-        momentum, rate = _leg_momentum(k * h, trans, states[2 * k], p, lp)
+        momentum, rate = _leg_momentum(k * h, trans, foot_state_tanh(tanh_u[2 * k], tanh_phi, trans, rot, p), p, lp)
         v_k = velocity[k] - momentum / p.body_mass
         a_k = acceleration[k] - rate / p.body_mass
         if v_k > peak:
@@ -305,9 +374,9 @@ def _body_point_velocity(h, trans, states, velocity, acceleration, p, lp):
 
 
 @_jit
-def _write_work(out, joint_power, h, trans, states, velocity, acceleration, p, lp):
+def _write_work(out, joint_power, h, trans, rot, tanh_phi, tanh_u, velocity, acceleration, p, lp):
     """Joint work of both legs by Simpson's rule over the samples, and COM work (§5); the
-    joint powers go to `joint_power` (3, steps + 1) unless it is empty."""
+    joint powers go to `joint_power` (3, steps + 1) unless it is empty (series not kept)."""
     steps = velocity.shape[0] - 1
     leg_params = (lp.thigh_mass, lp.shank_mass, lp.foot_mass, lp.thigh_inertia,
                   lp.shank_inertia, lp.foot_inertia, lp.thigh_length, lp.shank_length, lp.foot_com)
@@ -316,8 +385,7 @@ def _write_work(out, joint_power, h, trans, states, velocity, acceleration, p, l
     for k in range(steps + 1):
         weight = h / 3.0 * (1.0 if k == 0 or k == steps else (4.0 if k % 2 == 1 else 2.0))
         v, a = velocity[k], acceleration[k]
-        v_t, dv_t, theta, omega, sin_theta = states[2 * k, 0], states[2 * k, 1], states[2 * k, 2], states[2 * k, 3], states[2 * k, 4]
-        domega = states[2 * k, 7]
+        v_t, dv_t, theta, omega, sin_theta, _, _, domega = foot_state_tanh(tanh_u[2 * k], tanh_phi, trans, rot, p)
         px, py, vx, vy, ax, ay = ankle_path(k * h, p.duration, trans, p.lateral_ratio,
                                             lp.ankle_start_forward, lp.ankle_start_lateral)
         phi1, phi2, w1, w2, alpha1, alpha2, extension = two_link_inverse_kinematics(
@@ -397,7 +465,8 @@ def _clone(func, name):
     return clone
 
 
-# The same kernel compiled twice: threads pay off only for batches of many strokes.
+_integrate_chunk = _jit(_integrate_chunk)
+# The same driver compiled twice: threads pay off only for batches of many strokes.
 _integrate_serial = _jit(_integrate_strokes)
 _integrate_parallel = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)(
     _clone(_integrate_strokes, "_integrate_strokes_parallel"))
@@ -405,9 +474,11 @@ PARALLEL_MIN_STROKES = 64
 
 
 def integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work):
-    """Summaries (n, N_SUMMARY) and series (n, N_CHANNELS, steps + 1 or 0) of n strokes."""
-    kernel = _integrate_parallel if trans.shape[0] >= PARALLEL_MIN_STROKES else _integrate_serial
-    return kernel(trans, rot, phi, v0, p, lp, steps, keep_series, with_work)
+    """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes."""
+    if trans.shape[0] >= PARALLEL_MIN_STROKES:
+        return _integrate_parallel(trans, rot, phi, v0, p, lp, steps, keep_series, with_work,
+                                   numba.get_num_threads())
+    return _integrate_serial(trans, rot, phi, v0, p, lp, steps, keep_series, with_work, 1)
 
 
 def glide(v, duration, p):

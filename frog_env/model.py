@@ -224,7 +224,7 @@ class FrogModel:
             self._check_reach(inputs)
         channels = None
         if series:
-            channels = _derived_series({name: series_out[:, j].reshape(shape + (-1,))
+            channels = _derived_series({name: series_out[j].T.reshape(shape + (-1,))
                                         for j, name in enumerate(dynamics.CHANNELS)
                                         if work or not name.startswith("joint_power")})
         return StrokeResult(inputs, summary, self.t, shape, channels, work)

@@ -167,6 +167,10 @@ class _FrogSwimTask:
 
     def _observation(self, speed, strokes_done, peak, glide):
         left = (self._strokes - strokes_done) / self._strokes
+        if np.ndim(speed) == 0:  # one env: plain floats are much faster than np.clip
+            b = SPEED_BOUND
+            return np.array([min(max(speed, -b), b), left, min(max(peak, -b), b),
+                             min(max(glide, -b), b)], dtype=np.float32)
         obs = np.array([speed, left, peak, glide], dtype=np.float32).T
         return np.clip(obs, self._obs_low, self._obs_high)
 
@@ -326,8 +330,9 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
     `simulate` (same arguments as `FrogSwimEnv`, plus `num_envs`).
 
     Autoreset is SAME_STEP: a finished episode is reset within the step that ends it; the
-    returned observation is the new episode's first, and `info["final_obs"]` /
-    `info["final_info"]` (masked by `info["_final_obs"]`) hold the finished one's last.
+    returned observation is the new episode's first, and `info["final_obs"]` (a
+    (num_envs, 4) array) / `info["final_info"]`, where `info["_final_obs"]` is True, hold the
+    finished one's last.
     Every other `info` key is an array over the envs of the single env's `info` key.
     """
 
@@ -382,12 +387,11 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], glide)
         self._speed = end_speed.copy()  # reset below must not touch info["glide_end_speed"]
         if terminated.any():
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            for i, last_obs in zip(np.flatnonzero(terminated), obs[terminated]):  # copies
-                final_obs[i] = last_obs
             step_info = dict(info)
             info["final_info"] = {**step_info, **{f"_{key}": terminated for key in step_info}}
-            info["final_obs"], info["_final_obs"] = final_obs, terminated
+            # A (num_envs, 4) array rather than Gymnasium's object array of rows: indexing
+            # final_obs[i] works alike, and _final_obs says which rows are final.
+            info["final_obs"], info["_final_obs"] = obs.copy(), terminated
             self._speed[terminated] = self._sample_start_speed(int(terminated.sum()))
             self._strokes_done[terminated] = 0
             zeros = np.zeros(int(terminated.sum()))
