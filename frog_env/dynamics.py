@@ -213,33 +213,12 @@ def _integrate_chunk(lo, hi, trans_all, rot_all, phi_all, v0_all, p, lp, steps, 
     thrust, drag, amass = np.empty((steps + 1, m)), np.empty((steps + 1, m)), np.empty((steps + 1, m))
     x, imp_half = np.zeros(m), np.zeros(m)
     imp_dt, imp_dr, imp_at, imp_ar, imp_bd = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
-    for k in range(steps):
-        if k == steps // 2:
-            imp_half[:] = imp_dt + imp_dr + imp_at + imp_ar
-        tu0, tu1, tu2 = tanh_u[2 * k], tanh_u[2 * k + 1], tanh_u[2 * k + 2]
-        v_k, a_k, thrust_k, drag_k, amass_k = velocity[k], acceleration[k], thrust[k], drag[k], amass[k]
-        for j in range(m):
-            tp, V, W, vv = tanh_phi[j], trans[j], rot[j], v[j]
-            s0 = foot_state_tanh(tu0, tp, V, W, p)
-            s1 = foot_state_tanh(tu1, tp, V, W, p)
-            s2 = foot_state_tanh(tu2, tp, V, W, p)
-            f1 = forces(vv, s0[0], s0[1], s0[3], s0[4], s0[5], s0[6], p)
-            v2 = vv + 0.5 * h * f1[0]
-            f2 = forces(v2, s1[0], s1[1], s1[3], s1[4], s1[5], s1[6], p)
-            v3 = vv + 0.5 * h * f2[0]
-            f3 = forces(v3, s1[0], s1[1], s1[3], s1[4], s1[5], s1[6], p)
-            v4 = vv + h * f3[0]
-            f4 = forces(v4, s2[0], s2[1], s2[3], s2[4], s2[5], s2[6], p)
-            v_k[j], a_k[j] = vv, f1[0]
-            drag_k[j], amass_k[j] = f1[1] + f1[2], f1[3] + f1[4]
-            thrust_k[j] = f1[1] + f1[2] + f1[3] + f1[4]
-            x[j] += h / 6.0 * (vv + 2.0 * v2 + 2.0 * v3 + v4)
-            imp_dt[j] += h / 6.0 * (f1[1] + 2.0 * f2[1] + 2.0 * f3[1] + f4[1])
-            imp_dr[j] += h / 6.0 * (f1[2] + 2.0 * f2[2] + 2.0 * f3[2] + f4[2])
-            imp_at[j] += h / 6.0 * (f1[3] + 2.0 * f2[3] + 2.0 * f3[3] + f4[3])
-            imp_ar[j] += h / 6.0 * (f1[4] + 2.0 * f2[4] + 2.0 * f3[4] + f4[4])
-            imp_bd[j] += h / 6.0 * (f1[5] + 2.0 * f2[5] + 2.0 * f3[5] + f4[5])
-            v[j] = vv + h / 6.0 * (f1[0] + 2.0 * f2[0] + 2.0 * f3[0] + f4[0])
+    if m == 1:
+        _advance_one(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acceleration, thrust,
+                     drag, amass, x, imp_half, imp_dt, imp_dr, imp_at, imp_ar, imp_bd)
+    else:
+        _advance_many(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acceleration, thrust,
+                      drag, amass, x, imp_half, imp_dt, imp_dr, imp_at, imp_ar, imp_bd)
     for j in range(m):  # the last sample, at the end of the stroke
         s0 = foot_state_tanh(tanh_u[2 * steps], tanh_phi[j], trans[j], rot[j], p)
         f1 = forces(v[j], s0[0], s0[1], s0[3], s0[4], s0[5], s0[6], p)
@@ -288,9 +267,84 @@ def _write_series(series, lo, m, steps, h, trans, rot, tanh_phi, tanh_u, velocit
             series[8, k, i], series[9, k, i], series[10, k, i] = s0[0], s0[3], s0[2]
 
 
-def _integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work, chunks):
+@_jit_inline
+def _rk4_step(v, s0, s1, s2, h, p):
+    """One classical RK4 step from body velocity v, given the foot's state (`foot_state`) at
+    the step's start, middle and end. Returns (next v, forces at the start, distance
+    covered, impulses of the five force components), the last two by the same RK4 weights."""
+    f1 = forces(v, s0[0], s0[1], s0[3], s0[4], s0[5], s0[6], p)
+    v2 = v + 0.5 * h * f1[0]
+    f2 = forces(v2, s1[0], s1[1], s1[3], s1[4], s1[5], s1[6], p)
+    v3 = v + 0.5 * h * f2[0]
+    f3 = forces(v3, s1[0], s1[1], s1[3], s1[4], s1[5], s1[6], p)
+    v4 = v + h * f3[0]
+    f4 = forces(v4, s2[0], s2[1], s2[3], s2[4], s2[5], s2[6], p)
+    w = h / 6.0
+    impulses = (w * (f1[1] + 2.0 * f2[1] + 2.0 * f3[1] + f4[1]), w * (f1[2] + 2.0 * f2[2] + 2.0 * f3[2] + f4[2]),
+                w * (f1[3] + 2.0 * f2[3] + 2.0 * f3[3] + f4[3]), w * (f1[4] + 2.0 * f2[4] + 2.0 * f3[4] + f4[4]),
+                w * (f1[5] + 2.0 * f2[5] + 2.0 * f3[5] + f4[5]))
+    return (v + w * (f1[0] + 2.0 * f2[0] + 2.0 * f3[0] + f4[0]), f1,
+            w * (v + 2.0 * v2 + 2.0 * v3 + v4), impulses)
+
+
+@_jit_inline
+def _store_step(j, v, v_next, f1, dx, d_imp, v_k, a_k, thrust_k, drag_k, amass_k,
+                x, imp_dt, imp_dr, imp_at, imp_ar, imp_bd):
+    """Record stroke j's sample at the step's start and advance its state."""
+    v_k[j], a_k[j] = v[j], f1[0]
+    drag_k[j], amass_k[j] = f1[1] + f1[2], f1[3] + f1[4]
+    thrust_k[j] = f1[1] + f1[2] + f1[3] + f1[4]
+    x[j] += dx
+    imp_dt[j] += d_imp[0]
+    imp_dr[j] += d_imp[1]
+    imp_at[j] += d_imp[2]
+    imp_ar[j] += d_imp[3]
+    imp_bd[j] += d_imp[4]
+    v[j] = v_next
+
+
+@_jit
+def _advance_many(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acceleration, thrust,
+                  drag, amass, x, imp_half, imp_dt, imp_dr, imp_at, imp_ar, imp_bd):
+    """The RK4 steps of m strokes, the strokes in the inner loop (vectorized across them)."""
+    for k in range(steps):
+        if k == steps // 2:
+            imp_half[:] = imp_dt + imp_dr + imp_at + imp_ar
+        tu0, tu1, tu2 = tanh_u[2 * k], tanh_u[2 * k + 1], tanh_u[2 * k + 2]
+        v_k, a_k, thrust_k, drag_k, amass_k = velocity[k], acceleration[k], thrust[k], drag[k], amass[k]
+        for j in range(m):
+            tp, V, W = tanh_phi[j], trans[j], rot[j]
+            v_next, f1, dx, d_imp = _rk4_step(v[j], foot_state_tanh(tu0, tp, V, W, p),
+                                              foot_state_tanh(tu1, tp, V, W, p),
+                                              foot_state_tanh(tu2, tp, V, W, p), h, p)
+            _store_step(j, v, v_next, f1, dx, d_imp, v_k, a_k, thrust_k, drag_k, amass_k,
+                        x, imp_dt, imp_dr, imp_at, imp_ar, imp_bd)
+
+
+@_jit
+def _advance_one(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acceleration, thrust,
+                 drag, amass, x, imp_half, imp_dt, imp_dr, imp_at, imp_ar, imp_bd):
+    """`_advance_many` for one stroke (an env step): a scalar loop that carries the foot's
+    state from the end of one step to the start of the next, instead of recomputing it."""
+    tp, V, W = tanh_phi[0], trans[0], rot[0]
+    s_end = foot_state_tanh(tanh_u[0], tp, V, W, p)
+    for k in range(steps):
+        if k == steps // 2:
+            imp_half[0] = imp_dt[0] + imp_dr[0] + imp_at[0] + imp_ar[0]
+        s_start = s_end
+        s_mid = foot_state_tanh(tanh_u[2 * k + 1], tp, V, W, p)
+        s_end = foot_state_tanh(tanh_u[2 * k + 2], tp, V, W, p)
+        v_next, f1, dx, d_imp = _rk4_step(v[0], s_start, s_mid, s_end, h, p)
+        _store_step(0, v, v_next, f1, dx, d_imp, velocity[k], acceleration[k], thrust[k], drag[k],
+                    amass[k], x, imp_dt, imp_dr, imp_at, imp_ar, imp_bd)
+
+
+def _integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work,
+                       chunks):
     """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes, in
-    `chunks` contiguous blocks (one per thread in the parallel build)."""
+    `chunks` contiguous blocks (one per thread in the parallel build). The parameters come
+    as plain tuples, which numba's dispatcher types several times faster than NamedTuples."""
+    p, lp = Parameters(*p_values), LegParameters(*lp_values)
     n = trans.shape[0]
     h = p.duration / steps
     summary = np.empty((n, N_SUMMARY))
@@ -476,9 +530,9 @@ PARALLEL_MIN_STROKES = 64
 def integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work):
     """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes."""
     if trans.shape[0] >= PARALLEL_MIN_STROKES:
-        return _integrate_parallel(trans, rot, phi, v0, p, lp, steps, keep_series, with_work,
-                                   numba.get_num_threads())
-    return _integrate_serial(trans, rot, phi, v0, p, lp, steps, keep_series, with_work, 1)
+        return _integrate_parallel(trans, rot, phi, v0, tuple(p), tuple(lp), steps, keep_series,
+                                   with_work, numba.get_num_threads())
+    return _integrate_serial(trans, rot, phi, v0, tuple(p), tuple(lp), steps, keep_series, with_work, 1)
 
 
 def glide(v, duration, p):

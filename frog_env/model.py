@@ -126,10 +126,13 @@ class StrokeResult:
 
     def summary(self, index=()) -> dict[str, float]:
         """Inputs and summaries of one stroke (index into the batch shape) as plain floats."""
-        index = index if isinstance(index, tuple) else (index,)
-        flat = int(np.ravel_multi_index(index, self.shape)) if self.shape else 0
-        out = dict(zip(self.INPUTS, self._inputs[:, flat].tolist()))
-        out.update(zip(SUMMARY_FIELDS, self._summary[flat].tolist()))
+        if self.shape:
+            index = index if isinstance(index, tuple) else (index,)
+            flat = int(np.ravel_multi_index(index, self.shape))
+        else:
+            flat = 0
+        values = self._inputs[:, flat].tolist() + self._summary[flat].tolist()
+        out = dict(zip(_ALL_KEYS, values))
         if not self.with_work:
             for name in WORK_FIELDS:
                 del out[name]
@@ -137,6 +140,7 @@ class StrokeResult:
 
 
 _SUMMARY_INDEX = {name: j for j, name in enumerate(SUMMARY_FIELDS)}
+_ALL_KEYS = (*StrokeResult.INPUTS, *SUMMARY_FIELDS)
 _INPUT_INDEX = {name: j for j, name in enumerate(StrokeResult.INPUTS)}
 
 
