@@ -151,6 +151,9 @@ def _stroke_inputs(trans, rot, phase, v0) -> tuple[np.ndarray, tuple]:
         if all(math.isfinite(x) for x in values) and abs(phase) <= 1.0:
             return np.array(values, dtype=float).reshape(4, 1), ()
         arrays = [np.array(x, dtype=float) for x in values]
+    elif all(type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 1 for x in values) \
+            and len({x.shape for x in values}) == 1:  # a batch of the vector env's shape
+        arrays = list(values)
     else:
         arrays = []
         for name, value in zip(StrokeResult.INPUTS, values):
@@ -159,13 +162,15 @@ def _stroke_inputs(trans, rot, phase, v0) -> tuple[np.ndarray, tuple]:
             except (TypeError, ValueError):
                 raise ValueError(f"{name} must be a number or an array of numbers "
                                  f"(got {value!r})") from None
-    try:
-        broadcast = np.broadcast_arrays(*arrays)
-    except ValueError:
-        shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(StrokeResult.INPUTS, arrays))
-        raise ValueError(f"stroke inputs do not broadcast together: {shapes}") from None
-    shape = broadcast[0].shape
-    stacked = np.stack([a.ravel() for a in broadcast])
+    if len({a.shape for a in arrays}) == 1:
+        shape, stacked = arrays[0].shape, np.array([a.ravel() for a in arrays])
+    else:
+        try:
+            broadcast = np.broadcast_arrays(*arrays)
+        except ValueError:
+            shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(StrokeResult.INPUTS, arrays))
+            raise ValueError(f"stroke inputs do not broadcast together: {shapes}") from None
+        shape, stacked = broadcast[0].shape, np.stack([a.ravel() for a in broadcast])
     finite = np.isfinite(stacked)
     if not finite.all():
         row = int(np.argmin(finite.all(axis=1)))

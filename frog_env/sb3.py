@@ -17,9 +17,6 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from .swim_env import FrogSwimVectorEnv
 
-_NOT_PER_ENV = ("final_obs", "_final_obs", "final_info")
-
-
 class FrogSwimVecEnv(VecEnv):
     """`num_envs` FrogSwim-v0 envs for SB3; `env_kwargs` as `gym.make("FrogSwim-v0", ...)`."""
 
@@ -42,17 +39,18 @@ class FrogSwimVecEnv(VecEnv):
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
 
     def step_wait(self):
-        obs, rewards, terminated, truncated, info = self.vector_env.step(self._actions)
-        dones = terminated | truncated
-        keys = [k for k in info if k not in _NOT_PER_ENV and k != "action_clipped"]
-        rows = np.column_stack([info[k] for k in keys]).tolist()  # one conversion for all
+        last_obs, rewards, dones, info = self.vector_env.step_strokes(self._actions)
+        obs = self.vector_env.reset_finished(last_obs, dones) if dones.any() else last_obs
+        clipped = info.pop("action_clipped").tolist()
+        keys = list(info)
+        rows = np.array([info[k] for k in keys]).T.tolist()  # one conversion for all
         infos = [dict(zip(keys, row)) for row in rows]
-        for i, (env_info, clipped) in enumerate(zip(infos, info["action_clipped"].tolist())):
-            env_info["action_clipped"] = clipped
-            env_info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-            if dones[i]:
-                env_info["terminal_observation"] = info["final_obs"][i]
-                self.reset_infos[i] = {"v0": float(obs[i, 0])}
+        for i in np.flatnonzero(dones):
+            infos[i]["terminal_observation"] = last_obs[i]
+            self.reset_infos[i] = {"v0": float(obs[i, 0])}
+        for env_info, was_clipped in zip(infos, clipped):
+            env_info["action_clipped"] = was_clipped
+            env_info["TimeLimit.truncated"] = False  # episodes end by termination only
         return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:

@@ -365,6 +365,19 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         return self._observation(self._speed, self._strokes_done, zeros, zeros), {"v0": self._speed.copy()}
 
     def step(self, actions):
+        obs, rewards, terminated, info = self.step_strokes(actions)
+        if terminated.any():
+            step_info = dict(info)
+            info["final_info"] = {**step_info, **{f"_{key}": terminated for key in step_info}}
+            # A (num_envs, 4) array rather than Gymnasium's object array of rows: indexing
+            # final_obs[i] works alike, and _final_obs says which rows are final.
+            info["final_obs"], info["_final_obs"] = obs.copy(), terminated
+            obs = self.reset_finished(obs, terminated)
+        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=bool), info
+
+    def step_strokes(self, actions):
+        """One stroke in every env, without the autoreset: (last observations, rewards,
+        terminated, info of flat arrays). `step` and the SB3 adapter build on it."""
         actions, clipped = _checked_action(actions, (self.num_envs, 3))
         trans, rot, phase = self.action_to_stroke(actions)
         res = self._model.simulate(trans, rot, phase, self._speed, series=False, work=self._with_work)
@@ -385,18 +398,19 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
                     reward_target_speed=-np.abs(end_speed - self._target_speed))
         self._last_stroke = np.stack([trans, rot, phase], axis=-1)
         obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], glide)
-        self._speed = end_speed.copy()  # reset below must not touch info["glide_end_speed"]
-        if terminated.any():
-            step_info = dict(info)
-            info["final_info"] = {**step_info, **{f"_{key}": terminated for key in step_info}}
-            # A (num_envs, 4) array rather than Gymnasium's object array of rows: indexing
-            # final_obs[i] works alike, and _final_obs says which rows are final.
-            info["final_obs"], info["_final_obs"] = obs.copy(), terminated
-            self._speed[terminated] = self._sample_start_speed(int(terminated.sum()))
-            self._strokes_done[terminated] = 0
-            zeros = np.zeros(int(terminated.sum()))
-            obs[terminated] = self._observation(self._speed[terminated], self._strokes_done[terminated], zeros, zeros)
-        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=bool), info
+        self._speed = end_speed.copy()  # a reset must not touch info["glide_end_speed"]
+        return obs, rewards, terminated, info
+
+    def reset_finished(self, obs, terminated):
+        """Start new episodes in the envs that `terminated`; their first observations
+        replace theirs in (a copy of) `obs`."""
+        obs = obs.copy()
+        count = int(terminated.sum())
+        self._speed[terminated] = self._sample_start_speed(count)
+        self._strokes_done[terminated] = 0
+        zeros = np.zeros(count)
+        obs[terminated] = self._observation(self._speed[terminated], self._strokes_done[terminated], zeros, zeros)
+        return obs
 
     def render(self):
         if self.render_mode is None:
