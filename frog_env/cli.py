@@ -155,14 +155,18 @@ def cmd_evaluate(args) -> None:
         print((Path(args.run_dir) / "evaluation.md").read_text())
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="frogswim", description="Anuran swimming model of Richards (2008).")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    p = sub.add_parser("stroke", help="simulate one power stroke and print its summaries")
+def _add_stroke_arguments(p) -> None:
     p.add_argument("--config", help="YAML file merged over configs/xenopus.yaml")
     p.add_argument("--trans", type=float, required=True, help="peak foot translational velocity, m/s")
     p.add_argument("--rot", type=float, required=True, help="peak foot rotational velocity, rad/s")
     p.add_argument("--phase", type=float, default=0.0, help="rotation lag, fraction of the stroke")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="frogswim", description="Anuran swimming model of Richards (2008).")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = sub.add_parser("stroke", help="simulate one power stroke and print its summaries")
+    _add_stroke_arguments(p)
     p.add_argument("--v0", type=float, default=0.0, help="initial body velocity, m/s")
     p.add_argument("--no-work", action="store_true",
                    help="skip the leg's inverse dynamics (joint work, efficiency)")
@@ -171,10 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_stroke)
 
     p = sub.add_parser("animate", help="top view of the frog through one stroke, as a GIF")
-    p.add_argument("--config", help="YAML file merged over configs/xenopus.yaml")
-    p.add_argument("--trans", type=float, required=True, help="peak foot translational velocity, m/s")
-    p.add_argument("--rot", type=float, required=True, help="peak foot rotational velocity, rad/s")
-    p.add_argument("--phase", type=float, default=0.0, help="rotation lag, fraction of the stroke")
+    _add_stroke_arguments(p)
     p.add_argument("--frames", type=int, default=24, help="frames through the stroke")
     p.add_argument("--out", required=True, help="output GIF file")
     p.set_defaults(func=cmd_animate)

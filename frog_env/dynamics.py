@@ -118,7 +118,7 @@ N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 
 @numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _cos(x):
-    """cos(x) to ~1 ulp by Cody-Waite reduction and Cephes' minimax polynomials. numba has
+    """cos(x) to a few ulp by Cody-Waite reduction and Cephes' minimax polynomials. numba has
     no vector libm here (no SVML), so np.cos would keep the kernel's loop over strokes from
     being vectorized; this arithmetic-only version lets it."""
     quadrant = np.rint(x * (2.0 / np.pi))

@@ -148,6 +148,24 @@ class _FrogSwimTask:
         """The action of a stroke given in physical units, with this env's maxima."""
         return stroke_to_action(trans, rot, phase, self._max_trans, self._max_rot)
 
+    def _frames(self, strokes):
+        """Top views at the end of each (trans, rot, phase) stroke, or None without a
+        render_mode."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from .rendering import FrogRenderer  # matplotlib only when rendering
+
+        if self._renderer is None:
+            self._renderer = FrogRenderer(self._model)
+        duration = self._model.config.stroke.duration
+        return tuple(self._renderer.frame(*stroke, duration) for stroke in strokes)
+
+    def _close_renderer(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
     def _sample_start_speed(self, size=None):
         low, high = self._start_speed
         return self.np_random.uniform(low, high, size) if high > low else (
@@ -309,20 +327,11 @@ class FrogSwimEnv(_FrogSwimTask, gym.Env):
         return obs, reward, terminated, False, info
 
     def render(self):
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
-            return None
-        from .rendering import FrogRenderer  # matplotlib only when rendering
-
-        if self._renderer is None:
-            self._renderer = FrogRenderer(self._model)
-        trans, rot, phase = self._last_stroke or (0.0, 0.0, 0.0)
-        return self._renderer.frame(trans, rot, phase, self._model.config.stroke.duration)
+        frames = self._frames([self._last_stroke or (0.0, 0.0, 0.0)])
+        return None if frames is None else frames[0]
 
     def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._close_renderer()
 
 
 class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
@@ -413,17 +422,7 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         return obs
 
     def render(self):
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
-            return None
-        from .rendering import FrogRenderer
-
-        if self._renderer is None:
-            self._renderer = FrogRenderer(self._model)
-        duration = self._model.config.stroke.duration
-        return tuple(self._renderer.frame(*stroke, duration) for stroke in self._last_stroke)
+        return self._frames(self._last_stroke)
 
     def close_extras(self, **kwargs):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._close_renderer()

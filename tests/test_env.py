@@ -230,3 +230,35 @@ def test_stroke_frames_and_animate(model, tmp_path):
     out = tmp_path / "stroke.gif"
     assert main(["animate", "--trans", "0.8", "--rot", "60", "--frames", "6", "--out", str(out)]) == 0
     assert Image.open(out).n_frames == 6
+
+
+def test_fixed_phase_ignores_the_action_phase(model):
+    env = gym.make("FrogSwim-v0", reward="efficiency", fixed_phase=0.0)
+    rewards = []
+    for phase_action in (-1.0, 0.0, 1.0):
+        env.reset(seed=0)
+        _, r, _, _, info = env.step(np.array([1.0, -0.4, phase_action], np.float32))
+        rewards.append(r)
+        assert info["phase"] == 0.0
+    assert rewards[0] == rewards[1] == rewards[2]
+    assert rewards[0] == pytest.approx(float(model.simulate(0.8, 18.0, 0.0).efficiency), rel=1e-6)
+    with pytest.raises(ValueError, match="fixed_phase must be None or a number"):
+        gym.make("FrogSwim-v0", fixed_phase=0.9)
+
+
+def test_target_speed_reward_is_the_speed_error():
+    env = gym.make("FrogSwim-v0", reward="target_speed", target_speed=0.3, strokes=2, glide_duration=0.1)
+    env.reset(seed=0)
+    _, r, _, _, info = env.step(np.array([0.0, 0.0, 0.0], np.float32))
+    assert r == pytest.approx(-abs(info["glide_end_speed"] - 0.3)) and r == info["reward_target_speed"]
+    with pytest.raises(ValueError, match="target_speed must be a speed"):
+        gym.make("FrogSwim-v0", reward="target_speed", target_speed=-1.0)
+
+
+def test_vector_env_renders_one_frame_per_env():
+    vec = FrogSwimVectorEnv(num_envs=2, render_mode="rgb_array")
+    vec.reset(seed=0)
+    vec.step(np.array([[1, 1, 0], [-1, -1, 0]], np.float32))
+    frames = vec.render()
+    assert len(frames) == 2 and not np.array_equal(frames[0], frames[1])
+    vec.close()

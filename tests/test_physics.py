@@ -174,3 +174,12 @@ def test_bad_stroke_inputs_are_named(model, kwargs, message):
     with pytest.raises(ValueError) as err:
         model.simulate(**kwargs)
     assert message in str(err.value)
+
+
+def test_polynomial_cosine_matches_numpy():
+    """The kernel's vectorizable cosine (for sin(theta_f)) agrees with libm to a few ulp."""
+    from frog_env.dynamics import _cos
+
+    x = np.linspace(-4 * np.pi, 4 * np.pi, 20001)
+    got = np.array([_cos(v) for v in x])
+    np.testing.assert_allclose(got, np.cos(x), rtol=0, atol=1e-15)
