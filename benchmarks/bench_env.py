@@ -67,12 +67,18 @@ def main():
 
     n = args.num_envs
     vec = gym.make_vec("FrogSwim-v0", num_envs=n, vectorization_mode="vector_entry_point")
-    vec_actions = list(rng.uniform(-1, 1, (max(20, args.steps // n), n, 3)).astype(np.float32))
+    vec_actions = list(rng.uniform(-1, 1, (max(40, args.steps // n), n, 3)).astype(np.float32))
     seconds_per_step(vec, vec_actions[:2], rounds=1)
-    frog_single = seconds_per_step(frog, frog_actions, rounds=3)
-    vec_s = seconds_per_step(vec, vec_actions, rounds=3) / n
+    # Interleaved rounds, medians: the vector env uses both cores, so noise hits it hardest.
+    singles, vectors = [], []
+    for _ in range(7):
+        singles.append(seconds_per_step(frog, frog_actions[: args.steps // 2], rounds=1))
+        vectors.append(seconds_per_step(vec, vec_actions, rounds=1) / n)
+    frog_single, vec_s = statistics.median(singles), statistics.median(vectors)
+    ratios = sorted(s / v for s, v in zip(singles, vectors))
     print(f"vector env ({n} envs): {vec_s * 1e6:.2f} us per env-step = 1/{frog_single / vec_s:.1f} "
-          f"of the single env's {frog_single * 1e6:.1f} us  (target <= 1/20)")
+          f"of the single env's {frog_single * 1e6:.1f} us (medians of 7 interleaved rounds; "
+          f"per-round 1/{ratios[0]:.1f} to 1/{ratios[-1]:.1f})  (target <= 1/20)")
 
 
 if __name__ == "__main__":

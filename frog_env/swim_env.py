@@ -363,7 +363,7 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._speed = np.zeros(self.num_envs)
         self._strokes_done = np.zeros(self.num_envs, dtype=np.int64)
-        self._last_stroke = np.zeros((self.num_envs, 3))
+        self._last_stroke = (np.zeros(self.num_envs),) * 3  # (trans, rot, phase) of each env
         self._renderer = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -405,7 +405,7 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
                     reward_peak_velocity=info["peak_velocity"], reward_glide_velocity=glide,
                     reward_distance=info["distance"] + glide_distance,
                     reward_target_speed=-np.abs(end_speed - self._target_speed))
-        self._last_stroke = np.stack([trans, rot, phase], axis=-1)
+        self._last_stroke = (trans, rot, phase)
         obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], glide)
         self._speed = end_speed.copy()  # a reset must not touch info["glide_end_speed"]
         return obs, rewards, terminated, info
@@ -413,16 +413,19 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
     def reset_finished(self, obs, terminated):
         """Start new episodes in the envs that `terminated`; their first observations
         replace theirs in (a copy of) `obs`."""
-        obs = obs.copy()
         count = int(terminated.sum())
         self._speed[terminated] = self._sample_start_speed(count)
         self._strokes_done[terminated] = 0
         zeros = np.zeros(count)
-        obs[terminated] = self._observation(self._speed[terminated], self._strokes_done[terminated], zeros, zeros)
+        first = self._observation(self._speed[terminated], self._strokes_done[terminated], zeros, zeros)
+        if count == self.num_envs:  # every episode ended (always, with one stroke each)
+            return first
+        obs = obs.copy()
+        obs[terminated] = first
         return obs
 
     def render(self):
-        return self._frames(self._last_stroke)
+        return self._frames(zip(*self._last_stroke))
 
     def close_extras(self, **kwargs):
         self._close_renderer()

@@ -61,6 +61,6 @@ readings:
 
 numerics:
   # Fixed RK4 steps per power stroke. The convergence study (python benchmarks/convergence.py)
-  # gives a worst relative error of peak and glide velocity against DOP853 of 1.2e-6 at 64
-  # steps (3.7e-6 at 48): 8x inside the 1e-5 target.
-  steps: 64
+  # gives a worst relative error of peak and glide velocity against DOP853 of 4.5e-6 at 48
+  # steps, 2.2x inside the 1e-5 target (1.8e-6 at 64, for 1/3 more cost).
+  steps: 48
