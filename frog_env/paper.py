@@ -167,14 +167,6 @@ class Fit:
     def errors_pct(self, targets=TARGETS) -> dict[str, float]:
         return {t.name: 100.0 * (self.model_values[t.name] - t.paper) / t.paper for t in targets}
 
-    def config_overrides(self) -> dict[str, Any]:
-        """The reading's overrides with the fitted parameters, as a config mapping."""
-        out: dict[str, Any] = {k: dict(v) for k, v in self.overrides.items()}
-        for key, value in self.parameters.items():
-            section, name = key.split(".")
-            out.setdefault(section, {})[name] = value
-        return out
-
     def to_dict(self) -> dict[str, Any]:
         return {"reading": self.reading, "parameters": self.parameters,
                 "bounds": {k: list(v) for k, v in self.bounds.items()}, "on_bound": self.on_bound,

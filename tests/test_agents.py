@@ -1,6 +1,5 @@
 """PPO training, resume, evaluation and the scripted baselines (agents/, as frog_agents)."""
 import json
-import os
 import signal
 import subprocess
 import sys

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import frog_env
+import frog_env  # noqa: F401  (registers FrogSwim-v0)
 from frog_env.swim_env import FrogSwimEnv, FrogSwimVectorEnv, action_to_stroke, stroke_to_action
 
 REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance")

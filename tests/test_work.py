@@ -19,7 +19,6 @@ def _leg_kinetic_energy(model, res, trans, rot):
     (px, py, vx, vy, _, _), (phi1, phi2, w1, w2, *_rest) = _leg_kinematics(model, res.t, trans)
     l1, l2 = cfg.leg.thigh_length, cfg.leg.shank_length
     theta, omega = res.foot_angle, res.foot_rotational_velocity
-    e = lambda phi: np.array([np.cos(phi), np.sin(phi)])
     n = lambda phi: np.array([-np.sin(phi), np.cos(phi)])
     v1 = 0.5 * l1 * w1 * n(phi1)
     v_knee = l1 * w1 * n(phi1)
