@@ -189,8 +189,9 @@ class _FrogSwimTask:
             b = SPEED_BOUND
             return np.array([min(max(speed, -b), b), left, min(max(peak, -b), b),
                              min(max(glide, -b), b)], dtype=np.float32)
-        obs = np.array([speed, left, peak, glide], dtype=np.float32).T
-        return np.clip(obs, self._obs_low, self._obs_high)
+        obs = np.empty((len(speed), 4), dtype=np.float32)
+        obs[:, 0], obs[:, 1], obs[:, 2], obs[:, 3] = speed, left, peak, glide
+        return np.clip(obs, self._obs_low, self._obs_high, out=obs)
 
 
 class FrogSwimEnv(_FrogSwimTask, gym.Env):
@@ -414,14 +415,15 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         """Start new episodes in the envs that `terminated`; their first observations
         replace theirs in (a copy of) `obs`."""
         count = int(terminated.sum())
+        if count == self.num_envs:  # every episode ended (always, with one stroke each)
+            self._speed[:] = self._sample_start_speed(count)
+            self._strokes_done[:] = 0
+            return self._observation(self._speed, 0, 0.0 * self._speed, 0.0 * self._speed)
         self._speed[terminated] = self._sample_start_speed(count)
         self._strokes_done[terminated] = 0
         zeros = np.zeros(count)
-        first = self._observation(self._speed[terminated], self._strokes_done[terminated], zeros, zeros)
-        if count == self.num_envs:  # every episode ended (always, with one stroke each)
-            return first
         obs = obs.copy()
-        obs[terminated] = first
+        obs[terminated] = self._observation(self._speed[terminated], 0, zeros, zeros)
         return obs
 
     def render(self):
