@@ -1,10 +1,12 @@
 """Forward dynamics of the body over one power stroke (MODEL.md §4).
 
 `integrate_strokes` advances a batch of strokes with fixed-step classical RK4, compiled by
-numba (one scalar loop per stroke: a whole stroke costs microseconds, so the env and the
-sweeps need no caching). Distance and the impulse of every thrust component are integrated
-as extra quadrature states of the same RK4 stages. The peak velocity is located between
-samples: where dv/dt changes sign, on the cubic Hermite interpolant of (v, dv/dt).
+numba: the time steps in the outer loop and the strokes in the inner one, over arrays of
+strokes, so that the compiler vectorizes across strokes (a single stroke takes a scalar
+loop); large batches are split over threads. A whole stroke costs microseconds, so the env
+and the sweeps need no caching. Distance and the impulse of every thrust component are
+integrated as extra quadrature states of the same RK4 stages. The peak velocity is located
+between samples: where dv/dt changes sign, on the cubic Hermite interpolant of (v, dv/dt).
 
 `reference_stroke` solves the same equations with `scipy.integrate.solve_ivp` (DOP853) for
 one stroke; it is the accuracy reference of the tests and the benchmark's baseline.
@@ -39,7 +41,6 @@ def _compiled(module) -> dict:
 
 
 _kinematics, _hydrodynamics, _leg = (_compiled(m) for m in (kinematics, hydrodynamics, leg))
-foot_kinematics = _kinematics["foot_kinematics"]
 foot_kinematics_tanh = _kinematics["foot_kinematics_tanh"]
 blade_element_drag = _hydrodynamics["blade_element_drag"]
 added_mass_coefficients = _hydrodynamics["added_mass_coefficients"]
