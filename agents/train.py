@@ -79,7 +79,7 @@ def train(config_path: str | Path, out_dir: str | Path, timesteps: int | None = 
     import torch
     from stable_baselines3 import PPO
     from tqdm import TqdmExperimentalWarning
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor
 
     import frog_env
@@ -117,22 +117,17 @@ def train(config_path: str | Path, out_dir: str | Path, timesteps: int | None = 
                     policy_kwargs=config.get("policy_kwargs"), tensorboard_log=str(run / "tensorboard"),
                     verbose=0, **ppo_kwargs)
 
-    # 4. Callbacks: periodic evaluation and atomic checkpoints.
-    class AtomicCheckpoint(BaseCallback):
-        def __init__(self, every: int):
-            super().__init__()
-            self.every, self.last = every, model.num_timesteps
-
+    # 4. Callbacks: periodic evaluation and checkpoints (SB3's, written atomically).
+    class AtomicCheckpointCallback(CheckpointCallback):
         def _on_step(self) -> bool:
-            if self.num_timesteps - self.last >= self.every:
-                self.last = self.num_timesteps
-                (run / "checkpoints").mkdir(exist_ok=True)
-                _atomic_save(self.model, run / "checkpoints" / f"ppo_{self.num_timesteps}_steps.zip")
+            if self.n_calls % self.save_freq == 0:
+                _atomic_save(self.model, Path(self._checkpoint_path(extension="zip")))
             return True
 
     n_envs = config["n_envs"]
     callbacks = CallbackList([
-        AtomicCheckpoint(int(config.get("checkpoint_freq", 4096))),
+        AtomicCheckpointCallback(max(1, int(config.get("checkpoint_freq", 4096)) // n_envs),
+                                 save_path=str(run / "checkpoints"), name_prefix="ppo"),
         EvalCallback(eval_env, eval_freq=max(1, int(config.get("eval_freq", 4096)) // n_envs),
                      n_eval_episodes=int(config.get("n_eval_episodes", 4)), deterministic=True,
                      log_path=str(run), verbose=0),
