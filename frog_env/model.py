@@ -226,6 +226,10 @@ class FrogModel:
         efficiency), which also lifts the requirement that the ankle path stays within reach.
         """
         inputs, shape = _stroke_inputs(trans, rot, phase, v0)
+        return self._simulate_inputs(inputs, shape, series, work)
+
+    def _simulate_inputs(self, inputs: np.ndarray, shape: tuple, series: bool, work: bool) -> StrokeResult:
+        """`simulate` of validated inputs, a (4, n) float array of (trans, rot, phase, v0)."""
         summary, series_out = dynamics.integrate_strokes(
             inputs[0], inputs[1], np.pi * inputs[2], inputs[3], self.params, self.leg_params,
             self.steps, series, work)

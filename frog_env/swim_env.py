@@ -390,7 +390,9 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         terminated, info of flat arrays). `step` and the SB3 adapter build on it."""
         actions, clipped = _checked_action(actions, (self.num_envs, 3))
         trans, rot, phase = self.action_to_stroke(actions)
-        res = self._model.simulate(trans, rot, phase, self._speed, series=False, work=self._with_work)
+        # Finite and in range by construction (clipped actions, glide speeds): no re-validation.
+        strokes = np.array([trans, rot, phase, self._speed])
+        res = self._model._simulate_inputs(strokes, (self.num_envs,), series=False, work=self._with_work)
         info = res.columns()
         self._strokes_done += 1
         terminated = self._strokes_done >= self._strokes
