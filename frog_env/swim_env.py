@@ -9,6 +9,7 @@ import math
 from typing import Any
 
 import gymnasium as gym
+import numba
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -51,15 +52,64 @@ def _checked_single_action(action) -> tuple[list[float], bool]:
     return clipped, clipped != values
 
 
-def _checked_action(action, shape) -> tuple[np.ndarray, np.ndarray]:
-    """The action as float64 of `shape`, clipped to [-1, 1], and whether each was clipped."""
-    array = np.asarray(action, dtype=np.float64)
-    if array.shape != shape:
-        raise ValueError(f"action must have shape {shape} (got {array.shape})")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"action must be finite (got {np.asarray(action).tolist()})")
-    clipped = np.clip(array, -1.0, 1.0)
-    return clipped, np.any(clipped != array, axis=-1)
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_glide_one = _jit(dynamics.glide)
+
+
+@_jit
+def _batch_strokes(actions, speed, max_trans, max_rot, fixed_phase):
+    """The vector env's actions (n, 3) as strokes (4, n) of (trans, rot, phase, v0), the
+    actions clipped to [-1, 1] (`action_to_stroke` in one compiled pass), whether each was
+    clipped, and whether all were finite. `fixed_phase` is NaN when the action sets it."""
+    n = actions.shape[0]
+    strokes, clipped, finite = np.empty((4, n)), np.zeros(n, dtype=np.bool_), True
+    for i in range(n):
+        a = np.empty(3)
+        for c in range(3):
+            x = float(actions[i, c])
+            finite = finite and np.isfinite(x)
+            a[c] = min(max(x, -1.0), 1.0)
+            clipped[i] = clipped[i] or a[c] != x
+        strokes[0, i] = (a[0] + 1.0) / 2.0 * max_trans
+        strokes[1, i] = (a[1] + 1.0) / 2.0 * max_rot
+        strokes[2, i] = a[2] * PHASE_RANGE if np.isnan(fixed_phase) else fixed_phase
+        strokes[3, i] = speed[i]
+    return strokes, clipped, finite
+
+
+@_jit
+def _after_strokes(glide_velocity, peak_velocity, distance, efficiency, strokes_done, strokes,
+                   glide_duration, reward_code, target_speed, p_values):
+    """Per env after its stroke: speed handed on (after the glide, unless the episode
+    ends), glide distance, reward (code: index in REWARDS), the distance and target-speed
+    rewards (for info) and observation (n, 4). The model's parameters come as a plain
+    tuple, which numba dispatches fast."""
+    p = dynamics.Parameters(*p_values)
+    n = glide_velocity.shape[0]
+    end_speed, glide_distance, rewards = np.empty(n), np.empty(n), np.empty(n)
+    reward_distance, reward_target = np.empty(n), np.empty(n)
+    obs = np.empty((n, 4), dtype=np.float32)
+    for i in range(n):
+        v, gd = glide_velocity[i], 0.0
+        if strokes_done[i] < strokes and glide_duration > 0.0:
+            v, gd = _glide_one(glide_velocity[i], glide_duration, p)
+        end_speed[i], glide_distance[i] = v, gd
+        reward_distance[i], reward_target[i] = distance[i] + gd, -abs(v - target_speed)
+        if reward_code == 0:
+            rewards[i] = peak_velocity[i]
+        elif reward_code == 1:
+            rewards[i] = glide_velocity[i]
+        elif reward_code == 2:
+            rewards[i] = efficiency[i]
+        elif reward_code == 3:
+            rewards[i] = reward_distance[i]
+        else:
+            rewards[i] = reward_target[i]
+        obs[i, 0] = min(max(v, -SPEED_BOUND), SPEED_BOUND)
+        obs[i, 1] = (strokes - strokes_done[i]) / strokes
+        obs[i, 2] = min(max(peak_velocity[i], -SPEED_BOUND), SPEED_BOUND)
+        obs[i, 3] = min(max(glide_velocity[i], -SPEED_BOUND), SPEED_BOUND)
+    return end_speed, glide_distance, rewards, reward_distance, reward_target, obs
 
 
 class _FrogSwimTask:
@@ -388,28 +438,27 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
     def step_strokes(self, actions):
         """One stroke in every env, without the autoreset: (last observations, rewards,
         terminated, info of flat arrays). `step` and the SB3 adapter build on it."""
-        actions, clipped = _checked_action(actions, (self.num_envs, 3))
-        trans, rot, phase = self.action_to_stroke(actions)
-        # Finite and in range by construction (clipped actions, glide speeds): no re-validation.
-        strokes = np.array([trans, rot, phase, self._speed])
+        actions = np.asarray(actions)
+        if actions.shape != (self.num_envs, 3):
+            raise ValueError(f"action must have shape {(self.num_envs, 3)} (got {actions.shape})")
+        fixed = np.nan if self._fixed_phase is None else self._fixed_phase
+        strokes, clipped, finite = _batch_strokes(actions, self._speed, self._max_trans,
+                                                  self._max_rot, fixed)
+        if not finite:
+            raise ValueError(f"action must be finite (got {actions.tolist()})")
         res = self._model._simulate_inputs(strokes, (self.num_envs,), series=False, work=self._with_work)
         info = res.columns()
         self._strokes_done += 1
         terminated = self._strokes_done >= self._strokes
         glide = info["glide_velocity"]
-        if self._glide_duration == 0.0 or terminated.all():
-            end_speed, glide_distance = glide.copy(), np.zeros(self.num_envs)
-        else:
-            glide_end, glide_distance = self._glide(glide)
-            end_speed = np.where(terminated, glide, glide_end)
-            glide_distance = np.where(terminated, 0.0, glide_distance)
-        rewards = np.asarray(self._reward_of(info, glide_distance, end_speed), dtype=np.float64)
+        end_speed, glide_distance, rewards, reward_distance, reward_target, obs = _after_strokes(
+            glide, info["peak_velocity"], info["distance"], info.get("efficiency", glide),
+            self._strokes_done, self._strokes, self._glide_duration, REWARDS.index(self._reward),
+            self._target_speed, tuple(self._model.params))
         info.update(glide_end_speed=end_speed, glide_distance=glide_distance, action_clipped=clipped,
                     reward_peak_velocity=info["peak_velocity"], reward_glide_velocity=glide,
-                    reward_distance=info["distance"] + glide_distance,
-                    reward_target_speed=-np.abs(end_speed - self._target_speed))
-        self._last_stroke = (trans, rot, phase)
-        obs = self._observation(end_speed, self._strokes_done, info["peak_velocity"], glide)
+                    reward_distance=reward_distance, reward_target_speed=reward_target)
+        self._last_stroke = (strokes[0], strokes[1], strokes[2])
         self._speed = end_speed.copy()  # a reset must not touch info["glide_end_speed"]
         return obs, rewards, terminated, info
 
@@ -420,7 +469,9 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         if count == self.num_envs:  # every episode ended (always, with one stroke each)
             self._speed[:] = self._sample_start_speed(count)
             self._strokes_done[:] = 0
-            return self._observation(self._speed, 0, 0.0 * self._speed, 0.0 * self._speed)
+            first = np.zeros((count, 4), dtype=np.float32)  # start speeds are within bounds
+            first[:, 0], first[:, 1] = self._speed, 1.0
+            return first
         self._speed[terminated] = self._sample_start_speed(count)
         self._strokes_done[terminated] = 0
         zeros = np.zeros(count)

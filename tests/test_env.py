@@ -133,7 +133,9 @@ def test_action_helpers_round_trip():
 
 
 @pytest.mark.parametrize("kwargs", [dict(), dict(strokes=3, glide_duration=0.1, reward="glide_velocity"),
-                                    dict(reward="efficiency", strokes=2)])
+                                    dict(reward="efficiency", strokes=2, fixed_phase=0.0),
+                                    dict(reward="distance", strokes=2, glide_duration=0.05),
+                                    dict(reward="target_speed", strokes=3, glide_duration=0.1)])
 def test_vector_env_equals_single_envs(kwargs):
     n = 5
     vec = gym.make_vec("FrogSwim-v0", num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
@@ -144,12 +146,14 @@ def test_vector_env_equals_single_envs(kwargs):
     np.testing.assert_array_equal(obs_v, obs_s)
     rng = np.random.default_rng(1)
     for _ in range(7):
-        actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+        actions = rng.uniform(-1.2, 1.2, (n, 3)).astype(np.float32)
         obs_v, r_v, term_v, trunc_v, info_v = vec.step(actions)
         for i, env in enumerate(singles):
             obs, r, term, trunc, info = env.step(actions[i])
             assert r_v[i] == r and term_v[i] == term and trunc_v[i] == trunc
-            assert info_v["peak_velocity"][i] == info["peak_velocity"]
+            for key in ("peak_velocity", "glide_end_speed", "glide_distance", "action_clipped",
+                        "reward_distance", "reward_target_speed", "phase"):
+                assert info_v[key][i] == info[key], key
             if term:
                 np.testing.assert_array_equal(info_v["final_obs"][i], obs)
                 assert info_v["_final_obs"][i]
@@ -158,9 +162,15 @@ def test_vector_env_equals_single_envs(kwargs):
             np.testing.assert_array_equal(obs_v[i], obs)
 
 
-def test_vector_env_bad_num_envs():
+def test_vector_env_bad_num_envs_and_actions():
     with pytest.raises(ValueError, match=r"num_envs must be an integer >= 1 \(got 0\)"):
         FrogSwimVectorEnv(num_envs=0)
+    vec = FrogSwimVectorEnv(num_envs=2)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be finite"):
+        vec.step(np.array([[0, 0, 0], [np.nan, 0, 0]], np.float32))
+    with pytest.raises(ValueError, match=r"action must have shape \(2, 3\)"):
+        vec.step(np.zeros((3, 3), np.float32))
 
 
 def test_sb3_adapter_behaves_like_dummy_vec_env():
