@@ -58,7 +58,7 @@ def zero_cost_env(n_envs, observation_space, action_space):
     return ZeroCost(n_envs, observation_space, action_space)
 
 
-def ppo_throughput(config_name: str, timesteps: int = 16384, rounds: int = 3):
+def ppo_throughput(config_name: str, timesteps: int = 16384, rounds: int = 5):
     """Timesteps/s of PPO.learn on FrogSwim and on the zero-cost env, interleaved."""
     import torch
     from stable_baselines3 import PPO

@@ -528,12 +528,13 @@ _integrate_parallel = numba.njit(cache=True, nogil=True, error_model="numpy", pa
 PARALLEL_MIN_STROKES = 64
 
 
-def integrate_strokes(trans, rot, phi, v0, p, lp, steps, keep_series, with_work):
-    """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes."""
+def integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work):
+    """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes;
+    `p_values`, `lp_values`: `Parameters` and `LegParameters` as plain tuples."""
     if trans.shape[0] >= PARALLEL_MIN_STROKES:
-        return _integrate_parallel(trans, rot, phi, v0, tuple(p), tuple(lp), steps, keep_series,
+        return _integrate_parallel(trans, rot, phi, v0, p_values, lp_values, steps, keep_series,
                                    with_work, numba.get_num_threads())
-    return _integrate_serial(trans, rot, phi, v0, tuple(p), tuple(lp), steps, keep_series, with_work, 1)
+    return _integrate_serial(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work, 1)
 
 
 def glide(v, duration, p):

@@ -205,6 +205,7 @@ class FrogModel:
             body_reference=readings.velocity_reference == "body",
         )
         self.leg_params = _leg_parameters(config)
+        self._kernel_params = (tuple(self.params), tuple(self.leg_params))  # fast to dispatch
         self.steps = config.numerics.steps
         self.t = np.linspace(0.0, config.stroke.duration, self.steps + 1)
 
@@ -231,7 +232,7 @@ class FrogModel:
     def _simulate_inputs(self, inputs: np.ndarray, shape: tuple, series: bool, work: bool) -> StrokeResult:
         """`simulate` of validated inputs, a (4, n) float array of (trans, rot, phase, v0)."""
         summary, series_out = dynamics.integrate_strokes(
-            inputs[0], inputs[1], np.pi * inputs[2], inputs[3], self.params, self.leg_params,
+            inputs[0], inputs[1], np.pi * inputs[2], inputs[3], *self._kernel_params,
             self.steps, series, work)
         if work or self.params.body_reference:
             self._check_reach(inputs)

@@ -146,6 +146,7 @@ class _FrogSwimTask:
         self._target_speed = float(target_speed)
         self._model = config if isinstance(config, FrogModel) else load_model(config)
         self._with_work = reward == "efficiency"
+        self._reward_code = REWARDS.index(reward)
         self.render_mode = render_mode
         stroke = self._model.config.stroke
         self._max_trans, self._max_rot = stroke.max_translational_velocity, stroke.max_rotational_velocity
@@ -453,8 +454,8 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
         glide = info["glide_velocity"]
         end_speed, glide_distance, rewards, reward_distance, reward_target, obs = _after_strokes(
             glide, info["peak_velocity"], info["distance"], info.get("efficiency", glide),
-            self._strokes_done, self._strokes, self._glide_duration, REWARDS.index(self._reward),
-            self._target_speed, tuple(self._model.params))
+            self._strokes_done, self._strokes, self._glide_duration, self._reward_code,
+            self._target_speed, self._model._kernel_params[0])
         info.update(glide_end_speed=end_speed, glide_distance=glide_distance, action_clipped=clipped,
                     reward_peak_velocity=info["peak_velocity"], reward_glide_velocity=glide,
                     reward_distance=reward_distance, reward_target_speed=reward_target)
