@@ -112,7 +112,7 @@ class StrokeResult:
     __getitem__ = __getattr__
 
     def _summary_names(self):
-        return SUMMARY_FIELDS if self.with_work else [n for n in SUMMARY_FIELDS if n not in WORK_FIELDS]
+        return _ALL_SUMMARIES if self.with_work else _SUMMARIES_WITHOUT_WORK
 
     def keys(self) -> list[str]:
         return ["t", *self.INPUTS, *self._summary_names(), *self._series]
@@ -141,6 +141,8 @@ class StrokeResult:
 
 _SUMMARY_INDEX = {name: j for j, name in enumerate(SUMMARY_FIELDS)}
 _ALL_KEYS = (*StrokeResult.INPUTS, *SUMMARY_FIELDS)
+_ALL_SUMMARIES = tuple(SUMMARY_FIELDS)
+_SUMMARIES_WITHOUT_WORK = tuple(n for n in SUMMARY_FIELDS if n not in WORK_FIELDS)
 _INPUT_INDEX = {name: j for j, name in enumerate(StrokeResult.INPUTS)}
 
 

@@ -218,9 +218,9 @@ class _FrogSwimTask:
             self._renderer = None
 
     def _sample_start_speed(self, size=None):
+        """Start speed(s): the fixed `start_speed`, or uniform draws from its range."""
         low, high = self._start_speed
-        return self.np_random.uniform(low, high, size) if high > low else (
-            low if size is None else np.full(size, low))
+        return self.np_random.uniform(low, high, size) if high > low else low
 
     def _glide(self, velocity):
         if self._glide_duration == 0.0:
@@ -420,7 +420,8 @@ class FrogSwimVectorEnv(_FrogSwimTask, VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self._speed = np.asarray(self._sample_start_speed(self.num_envs), dtype=float).copy()
+        self._speed = np.zeros(self.num_envs)
+        self._speed[:] = self._sample_start_speed(self.num_envs)
         self._strokes_done[:] = 0
         zeros = np.zeros(self.num_envs)
         return self._observation(self._speed, self._strokes_done, zeros, zeros), {"v0": self._speed.copy()}
