@@ -7,13 +7,13 @@ FrogSwim-v0:
     reward: efficiency
     strokes: 1
     fixed_phase: 0.0
-  n_envs: 8
+  n_envs: 16
   n_timesteps: 40960     # 80 updates of 512 strokes
   policy: MlpPolicy
   policy_kwargs:
     net_arch: [64, 64]
     log_std_init: -0.5
-  n_steps: 64
+  n_steps: 32
   batch_size: 128
   n_epochs: 10
   learning_rate: 3.0e-4

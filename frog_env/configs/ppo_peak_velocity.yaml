@@ -5,13 +5,13 @@ FrogSwim-v0:
   env_kwargs:
     reward: peak_velocity
     strokes: 1
-  n_envs: 8
+  n_envs: 16
   n_timesteps: 40960     # 80 updates of 512 strokes
   policy: MlpPolicy
   policy_kwargs:
     net_arch: [64, 64]
     log_std_init: -0.5
-  n_steps: 64            # 8 envs x 64 = 512 strokes per update
+  n_steps: 32            # 16 envs x 32 = 512 strokes per update
   batch_size: 128
   n_epochs: 10
   learning_rate: 3.0e-4
