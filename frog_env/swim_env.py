@@ -175,17 +175,20 @@ class _FrogSwimTask:
         trans, rot, phase = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (trans, rot, phase)))
         if self._fixed_phase is not None:
             phase = np.full_like(trans, self._fixed_phase)
-        speed = np.full(trans.shape, 0.5 * sum(self._start_speed))
-        total = np.zeros(trans.shape)
-        for stroke in range(self._strokes):
-            res = self._model.simulate(trans, rot, phase, speed, series=False, work=self._with_work)
-            last = stroke == self._strokes - 1
-            end, glide_distance = (res.glide_velocity, 0.0 * speed) if last else self._glide(res.glide_velocity)
-            summary = {"peak_velocity": res.peak_velocity, "glide_velocity": res.glide_velocity,
-                       "distance": res.distance, "efficiency": res.efficiency if self._with_work else None}
-            total += self._reward_of(summary, glide_distance, end)
-            speed = end
-        return total
+        shape = trans.shape
+        speed = np.full(trans.size, 0.5 * sum(self._start_speed))
+        total = np.zeros(trans.size)
+        for stroke in range(1, self._strokes + 1):
+            res = self._model.simulate(trans.ravel(), rot.ravel(), phase.ravel(), speed,
+                                       series=False, work=self._with_work)
+            cols = res.columns()
+            speed, _, rewards, _, _, _ = _after_strokes(  # the vector env's own bookkeeping
+                cols["glide_velocity"], cols["peak_velocity"], cols["distance"],
+                cols.get("efficiency", cols["glide_velocity"]), np.full(trans.size, stroke),
+                self._strokes, self._glide_duration, self._reward_code, self._target_speed,
+                self._model._kernel_params[0])
+            total += rewards
+        return total.reshape(shape)
 
     def action_to_stroke(self, action):
         """(trans m/s, rot rad/s, phase) of an action, with this env's maxima (and its
@@ -222,6 +225,8 @@ class _FrogSwimTask:
         low, high = self._start_speed
         return self.np_random.uniform(low, high, size) if high > low else low
 
+    # The single env's scalar twin of `_after_strokes` (which costs ~10 us more per step on
+    # one stroke); test_vector_env_equals_single_envs holds the two to the same numbers.
     def _glide(self, velocity):
         if self._glide_duration == 0.0:
             return velocity, 0.0 * velocity
