@@ -21,15 +21,20 @@ import frog_env  # noqa: F401  (registers FrogSwim-v0)
 
 
 def seconds_per_step(env, actions, rounds=5):
-    """Median over `rounds` of the time per step over all `actions` (resets included)."""
+    """Median over `rounds` of the time per step over all `actions`: a single env is reset
+    when its episode ends (the reset is timed with the step), a vector env resets itself."""
     env.reset(seed=0)
+    vector = hasattr(env, "num_envs")
     times = []
     for _ in range(rounds):
         start = time.perf_counter()
-        for action in actions:
-            _, _, terminated, truncated, _ = env.step(action)
-            if np.any(terminated) or np.any(truncated):
-                if not hasattr(env, "num_envs"):  # vector envs reset themselves
+        if vector:
+            for action in actions:
+                env.step(action)
+        else:
+            for action in actions:
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
                     env.reset()
         times.append((time.perf_counter() - start) / len(actions))
     return statistics.median(times)

@@ -64,15 +64,13 @@ def _batch_strokes(actions, speed, max_trans, max_rot, fixed_phase):
     n = actions.shape[0]
     strokes, clipped, finite = np.empty((4, n)), np.zeros(n, dtype=np.bool_), True
     for i in range(n):
-        a = np.empty(3)
-        for c in range(3):
-            x = float(actions[i, c])
-            finite = finite and np.isfinite(x)
-            a[c] = min(max(x, -1.0), 1.0)
-            clipped[i] = clipped[i] or a[c] != x
-        strokes[0, i] = (a[0] + 1.0) / 2.0 * max_trans
-        strokes[1, i] = (a[1] + 1.0) / 2.0 * max_rot
-        strokes[2, i] = a[2] * PHASE_RANGE if np.isnan(fixed_phase) else fixed_phase
+        x0, x1, x2 = float(actions[i, 0]), float(actions[i, 1]), float(actions[i, 2])
+        finite = finite and np.isfinite(x0) and np.isfinite(x1) and np.isfinite(x2)
+        a0, a1, a2 = min(max(x0, -1.0), 1.0), min(max(x1, -1.0), 1.0), min(max(x2, -1.0), 1.0)
+        clipped[i] = a0 != x0 or a1 != x1 or a2 != x2
+        strokes[0, i] = (a0 + 1.0) / 2.0 * max_trans
+        strokes[1, i] = (a1 + 1.0) / 2.0 * max_rot
+        strokes[2, i] = a2 * PHASE_RANGE if np.isnan(fixed_phase) else fixed_phase
         strokes[3, i] = speed[i]
     return strokes, clipped, finite
 
@@ -230,7 +228,8 @@ class _FrogSwimTask:
     def _glide(self, velocity):
         if self._glide_duration == 0.0:
             return velocity, 0.0 * velocity
-        return dynamics.glide(velocity, self._glide_duration, self._model.params)
+        # The compiled glide, as `_after_strokes`: numba's log1p and numpy's differ in the last bit.
+        return _glide_one(velocity, self._glide_duration, self._model.params)
 
     def _reward_of(self, summary, glide_distance, end_speed):
         if self._reward == "distance":
