@@ -1,8 +1,10 @@
 """Convergence of the fixed-step RK4 integrator against solve_ivp (DOP853, rtol 1e-10).
 
 For strokes at every corner and the middle of the trans x rot x phase box, from rest and
-from 0.5 m/s, prints the largest relative error of peak and glide velocity for each step
-count. The default `numerics.steps` of configs/xenopus.yaml is chosen from this table.
+from 0.5 m/s, prints the largest relative error of peak velocity, glide velocity and
+distance for each step count (a distance near zero, where forward and backward motion
+cancel, has the largest relative error). The default `numerics.steps` of
+configs/xenopus.yaml is chosen from this table.
 
     python benchmarks/convergence.py [--config FILE]
 """
@@ -13,7 +15,7 @@ import numpy as np
 
 import frog_env
 
-STEP_COUNTS = (16, 32, 48, 64, 80, 100, 128, 200, 400)
+STEP_COUNTS = (16, 24, 32, 40, 48, 64, 100, 200, 400)
 
 
 def accuracy_strokes(model):
@@ -34,8 +36,7 @@ def relative_error(value, reference):
 
 def reference_results(model, strokes):
     refs = [model.simulate_reference(*stroke) for stroke in strokes.T]
-    return (np.array([r["peak_velocity"] for r in refs]),
-            np.array([r["glide_velocity"] for r in refs]))
+    return tuple(np.array([r[key] for r in refs]) for key in ("peak_velocity", "glide_velocity", "distance"))
 
 
 def main():
@@ -44,13 +45,14 @@ def main():
     args = parser.parse_args()
     model = frog_env.load_model(args.config)
     strokes = accuracy_strokes(model)
-    peak_ref, glide_ref = reference_results(model, strokes)
+    peak_ref, glide_ref, distance_ref = reference_results(model, strokes)
     print(f"{strokes.shape[1]} strokes; relative error against DOP853 rtol=1e-10")
-    print(f"{'steps':>6} {'peak':>10} {'glide':>10}")
+    print(f"{'steps':>6} {'peak':>10} {'glide':>10} {'distance':>10}")
     for steps in STEP_COUNTS:
         res = model.with_overrides({"numerics": {"steps": steps}}).simulate(*strokes, series=False, work=False)
         print(f"{steps:>6} {relative_error(res.peak_velocity, peak_ref).max():10.2e} "
-              f"{relative_error(res.glide_velocity, glide_ref).max():10.2e}")
+              f"{relative_error(res.glide_velocity, glide_ref).max():10.2e} "
+              f"{relative_error(res.distance, distance_ref).max():10.2e}")
 
 
 if __name__ == "__main__":

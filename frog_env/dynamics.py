@@ -6,7 +6,9 @@ strokes, so that the compiler vectorizes across strokes (a single stroke takes a
 loop); large batches are split over threads. A whole stroke costs microseconds, so the env
 and the sweeps need no caching. Distance and the impulse of every thrust component are
 integrated as extra quadrature states of the same RK4 stages. The peak velocity is located
-between samples: where dv/dt changes sign, on the cubic Hermite interpolant of (v, dv/dt).
+between samples: where dv/dt changes sign, on the cubic Hermite interpolant of (v, dv/dt),
+then refined on the quintic through three samples, so that the peak is as accurate as the
+trajectory (on the cubic alone, its error was 15x the glide velocity's at 48 steps).
 
 `reference_stroke` solves the same equations with `scipy.integrate.solve_ivp` (DOP853) for
 one stroke; it is the accuracy reference of the tests and the benchmark's baseline.
@@ -23,7 +25,10 @@ from scipy.integrate import solve_ivp
 
 from . import hydrodynamics, kinematics, leg
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+# FMA contraction and reciprocals of repeated divisors ("contract", "arcp") take ~15 % off the
+# kernel's time; neither assumes away NaN or inf nor reorders sums.
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "arcp"})
+_jit = numba.njit(**_OPTIONS)
 
 
 def _compiled(module) -> dict:
@@ -117,7 +122,7 @@ WORK_SUMMARIES = SUMMARIES[SUMMARIES.index("com_work"):]
 N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+@numba.njit(**_OPTIONS, inline="always")
 def _cos(x):
     """cos(x) to a few ulp by Cody-Waite reduction and Cephes' minimax polynomials. numba has
     no vector libm here (no SVML), so np.cos would keep the kernel's loop over strokes from
@@ -134,7 +139,8 @@ def _cos(x):
         -1.98412698295895385996e-4 + z * (2.75573136213857245213e-6 + z * (
             -2.50507477628578072866e-8 + z * 1.58962301576546568060e-10)))))
     q = quadrant - 4.0 * np.floor(quadrant * 0.25)  # quadrant mod 4, as a float
-    return cos_y * (q == 0.0) - sin_y * (q == 1.0) - cos_y * (q == 2.0) + sin_y * (q == 3.0)
+    value = sin_y if q == 1.0 or q == 3.0 else cos_y
+    return -value if q == 1.0 or q == 2.0 else value
 
 
 @_jit
@@ -144,7 +150,7 @@ def foot_state(t, trans, rot, phi, p):
     return foot_state_tanh(np.tanh(u), np.tanh(phi), trans, rot, p)
 
 
-_jit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+_jit_inline = numba.njit(**_OPTIONS, inline="always")
 
 
 @_jit_inline  # inlined into the kernel's loop over strokes, so that it vectorizes
@@ -186,15 +192,17 @@ def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
 
 
 @_jit
-def _parabolic_peak(y, k, h):
-    """Vertex (offset in s, value) of the parabola through y[k-1:k+2]; y[k] at an end."""
+def _parabolic_peak(y, k, sign, h):
+    """Vertex (offset in s, value) of the parabola through sign * y[k-1:k+2], a maximum;
+    sign * y[k] at an end."""
     if k == 0 or k == y.shape[0] - 1:
-        return 0.0, y[k]
-    curvature = y[k - 1] - 2.0 * y[k] + y[k + 1]
+        return 0.0, sign * y[k]
+    before, at, after = sign * y[k - 1], sign * y[k], sign * y[k + 1]
+    curvature = before - 2.0 * at + after
     if curvature >= 0.0:
-        return 0.0, y[k]
-    delta = 0.5 * (y[k - 1] - y[k + 1]) / curvature
-    return delta * h, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * delta
+        return 0.0, at
+    delta = 0.5 * (before - after) / curvature
+    return delta * h, at - 0.25 * (before - after) * delta
 
 
 def _integrate_chunk(lo, hi, trans_all, rot_all, phi_all, v0_all, p, lp, steps, keep_series,
@@ -228,17 +236,23 @@ def _integrate_chunk(lo, hi, trans_all, rot_all, phi_all, v0_all, p, lp, steps, 
         thrust[steps, j] = f1[1] + f1[2] + f1[3] + f1[4]
     if keep_series:  # from the samples, recomputing the foot's state at each
         _write_series(series, lo, m, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p)
+    reported_v, reported_a = velocity, acceleration
+    if p.body_reference:  # the velocity of a point on the body, not the COM's
+        reported_v, reported_a = np.empty((steps + 1, m)), np.empty((steps + 1, m))
+        for j in range(m):
+            _body_point_samples(h, trans[j], tanh_phi[j], rot[j], tanh_u, velocity[:, j],
+                                acceleration[:, j], p, lp, reported_v[:, j], reported_a[:, j])
+    peak_v, peak_t, peak_k = np.empty(m), np.empty(m), np.zeros(m, dtype=np.int64)
+    _sampled_peaks(reported_v, reported_a, h, peak_v, peak_t, peak_k)
+    k_extremes = _force_extremes(thrust, drag, amass)
     for j in range(m):  # per-stroke summaries from the samples
         i = lo + j
-        if p.body_reference:
-            peak_v, peak_t, glide_v = _body_point_velocity(h, trans[j], tanh_phi[j], rot[j], tanh_u,
-                                                           velocity[:, j], acceleration[:, j], p, lp)
-        else:
-            peak_v, peak_t = _sampled_peak(velocity[:, j], acceleration[:, j], h)
-            glide_v = v[j]
-        _write_summary(summary[i], p.duration, h, peak_v, peak_t, glide_v, x[j], thrust[:, j],
-                       drag[:, j], amass[:, j], (imp_dt[j], imp_dr[j], imp_at[j], imp_ar[j], imp_bd[j]),
-                       imp_half[j])
+        if peak_k[j] > 0:
+            peak_v[j], peak_t[j] = _quintic_peak(reported_v[:, j], reported_a[:, j], peak_k[j],
+                                                 peak_t[j], h)
+        _write_summary(summary[i], p.duration, h, (peak_v[j], peak_t[j], reported_v[steps, j]), x[j],
+                       thrust[:, j], drag[:, j], amass[:, j], k_extremes[:, j],
+                       (imp_dt[j], imp_dr[j], imp_at[j], imp_ar[j], imp_bd[j]), imp_half[j])
         if with_work:
             joint_power = series[11:14, :, i] if keep_series else np.empty((3, 0))
             _write_work(summary[i], joint_power, h, trans[j], rot[j], tanh_phi[j], tanh_u,
@@ -360,18 +374,76 @@ def _integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_ser
 
 
 @_jit
-def _sampled_peak(velocity, acceleration, h):
-    """Largest velocity of the stroke: the best sample, or a maximum between two samples
-    located on the cubic Hermite interpolant where dv/dt falls through zero."""
-    peak_v, peak_t = velocity[0], 0.0
+def _sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
+    """Largest velocity of each stroke (columns of `velocity`, `acceleration`) and its time:
+    the best sample, or a maximum between samples k-1 and k located on the cubic Hermite
+    interpolant where dv/dt falls through zero (then peak_k = k, for `_quintic_peak`; else
+    0). Strokes in the inner loop (vectorized)."""
+    peak_v[:], peak_t[:] = velocity[0], 0.0
     for k in range(1, velocity.shape[0]):
-        if velocity[k] > peak_v:
-            peak_v, peak_t = velocity[k], k * h
-        between, offset = _hermite_peak(velocity[k - 1], acceleration[k - 1], velocity[k],
-                                        acceleration[k], h)
-        if between > peak_v:
-            peak_v, peak_t = between, (k - 1) * h + offset
-    return peak_v, peak_t
+        v0, a0, v1, a1 = velocity[k - 1], acceleration[k - 1], velocity[k], acceleration[k]
+        for j in range(peak_v.shape[0]):
+            if v1[j] > peak_v[j]:
+                peak_v[j], peak_t[j], peak_k[j] = v1[j], k * h, 0
+            between, offset = _hermite_peak(v0[j], a0[j], v1[j], a1[j], h)
+            if between > peak_v[j]:
+                peak_v[j], peak_t[j], peak_k[j] = between, (k - 1) * h + offset, k
+
+
+@_jit
+def _quintic_peak(velocity, acceleration, k, t_estimate, h):
+    """(value, time) of the maximum between samples k-1 and k on the quintic Hermite
+    interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the stroke's end),
+    starting from the cubic's `t_estimate`: error O(h^6) where the cubic's is O(h^4), which
+    would set the step count (issue 2's 1e-5).
+
+    P(s) = sum c_i s^i on s = t/h - centre matches v and h dv/dt at s = -1, 0, 1. Its slope
+    is h dv/dt at the samples, so it falls through zero between k-1 and k; Newton steps on
+    P'(s) = 0, kept inside that bracket by bisection, find it. The samples depend on the
+    bracket alone, so the peak stays a smooth function of the stroke and the morphology
+    (the calibration differentiates it) as the maximum crosses a sample."""
+    centre = min(k, velocity.shape[0] - 2)
+    v_before, v_mid, v_after = velocity[centre - 1], velocity[centre], velocity[centre + 1]
+    d_before, d_mid, d_after = h * acceleration[centre - 1], h * acceleration[centre], h * acceleration[centre + 1]
+    even = 0.5 * (v_after + v_before) - v_mid  # c2 + c4
+    odd = 0.5 * (v_after - v_before) - d_mid  # c3 + c5
+    even_slope = 0.5 * (d_after - d_before)  # 2 c2 + 4 c4
+    odd_slope = 0.5 * (d_after + d_before) - d_mid  # 3 c3 + 5 c5
+    c1, c4, c5 = d_mid, 0.5 * even_slope - even, 0.5 * (odd_slope - 3.0 * odd)
+    c2, c3 = even - c4, odd - c5
+    lo, hi = float(k - 1 - centre), float(k - centre)
+    s = min(max(t_estimate / h - centre, lo), hi)
+    for _ in range(8):
+        slope = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
+        if slope > 0.0:
+            lo = s
+        else:
+            hi = s
+        curvature = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
+        newton = s - slope / curvature if curvature < 0.0 else lo - 1.0
+        s = newton if lo <= newton <= hi else 0.5 * (lo + hi)
+    value = v_mid + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+    return value, (centre + s) * h
+
+
+@_jit
+def _force_extremes(thrust, drag, amass):
+    """Sample indices (4, strokes) of each stroke's largest and smallest thrust and largest
+    drag and added-mass thrusts, the first of equals as np.argmax; strokes in the inner loop."""
+    m = thrust.shape[1]
+    k_extremes = np.zeros((4, m), dtype=np.int64)
+    thrust_max, thrust_min, drag_max, amass_max = thrust[0].copy(), thrust[0].copy(), drag[0].copy(), amass[0].copy()
+    for k in range(1, thrust.shape[0]):
+        for j in range(m):
+            if thrust[k, j] > thrust_max[j]:
+                thrust_max[j], k_extremes[0, j] = thrust[k, j], k
+            if thrust[k, j] < thrust_min[j]:
+                thrust_min[j], k_extremes[1, j] = thrust[k, j], k
+            if drag[k, j] > drag_max[j]:
+                drag_max[j], k_extremes[2, j] = drag[k, j], k
+            if amass[k, j] > amass_max[j]:
+                amass_max[j], k_extremes[3, j] = amass[k, j], k
+    return k_extremes
 
 
 @_jit
@@ -409,23 +481,15 @@ def _leg_momentum(t, trans, state, p, lp):
 
 
 @_jit
-def _body_point_velocity(h, trans, tanh_phi, rot, tanh_u, velocity, acceleration, p, lp):
-    """(peak, its time, end) of the velocity of a point on the body: the COM velocity less
-    the legs' share, v - P_legs / m (the COM does not move when the legs swing aft alone)."""
-    steps = velocity.shape[0] - 1
-    peak, peak_t, v_prev, a_prev = -np.inf, 0.0, 0.0, 0.0
-    for k in range(steps + 1):
+def _body_point_samples(h, trans, tanh_phi, rot, tanh_u, velocity, acceleration, p, lp,
+                        out_velocity, out_acceleration):
+    """Velocity and acceleration of a point on the body at the samples, into `out_*`: the
+    COM's less the legs' share, v - P_legs / m (the COM does not move when the legs swing
+    aft alone)."""
+    for k in range(velocity.shape[0]):
         momentum, rate = _leg_momentum(k * h, trans, foot_state_tanh(tanh_u[2 * k], tanh_phi, trans, rot, p), p, lp)
-        v_k = velocity[k] - momentum / p.body_mass
-        a_k = acceleration[k] - rate / p.body_mass
-        if v_k > peak:
-            peak, peak_t = v_k, k * h
-        if k > 0:
-            between, offset = _hermite_peak(v_prev, a_prev, v_k, a_k, h)
-            if between > peak:
-                peak, peak_t = between, (k - 1) * h + offset
-        v_prev, a_prev = v_k, a_k
-    return peak, peak_t, v_prev
+        out_velocity[k] = velocity[k] - momentum / p.body_mass
+        out_acceleration[k] = acceleration[k] - rate / p.body_mass
 
 
 @_jit
@@ -489,12 +553,14 @@ def _write_work(out, joint_power, h, trans, rot, tanh_phi, tanh_u, velocity, acc
 
 
 @_jit
-def _write_summary(out, duration, h, peak_v, peak_t, glide_v, distance, thrust, drag, amass,
-                   impulse, impulse_first_half):
-    """Fill one row of SUMMARIES, in its order."""
-    k_max, k_min = np.argmax(thrust), np.argmin(thrust)
-    dt_max, thrust_max = _parabolic_peak(thrust, k_max, h)
-    dt_min, minus_thrust_min = _parabolic_peak(-thrust, k_min, h)
+def _write_summary(out, duration, h, peak, distance, thrust, drag, amass, k_extremes, impulse,
+                   impulse_first_half):
+    """Fill one row of SUMMARIES, in its order; `peak` is (peak velocity, its time, glide
+    velocity), `k_extremes` the samples of `_force_extremes`."""
+    peak_v, peak_t, glide_v = peak
+    k_max, k_min = k_extremes[0], k_extremes[1]
+    dt_max, thrust_max = _parabolic_peak(thrust, k_max, 1.0, h)
+    dt_min, minus_thrust_min = _parabolic_peak(thrust, k_min, -1.0, h)
     out[0], out[1], out[2] = peak_v, peak_t, glide_v
     out[3] = 100.0 * (peak_v - glide_v) / peak_v if peak_v > 0.0 else 0.0
     out[4] = distance
@@ -502,8 +568,8 @@ def _write_summary(out, duration, h, peak_v, peak_t, glide_v, distance, thrust, 
     out[7] = out[6] / duration
     out[8], out[9] = max(minus_thrust_min, 0.0), k_min * h + dt_min
     out[10] = out[9] / duration
-    out[11] = _parabolic_peak(drag, np.argmax(drag), h)[1]
-    out[12] = _parabolic_peak(amass, np.argmax(amass), h)[1]
+    out[11] = _parabolic_peak(drag, k_extremes[2], 1.0, h)[1]
+    out[12] = _parabolic_peak(amass, k_extremes[3], 1.0, h)[1]
     drag_t, drag_r, amass_t, amass_r = impulse[0], impulse[1], impulse[2], impulse[3]
     total = drag_t + drag_r + amass_t + amass_r
     out[13], out[14], out[15] = total, drag_t + amass_t, drag_r + amass_r
@@ -523,7 +589,7 @@ def _clone(func, name):
 _integrate_chunk = _jit(_integrate_chunk)
 # The same driver compiled twice: threads pay off only for batches of many strokes.
 _integrate_serial = _jit(_integrate_strokes)
-_integrate_parallel = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)(
+_integrate_parallel = numba.njit(**_OPTIONS, parallel=True)(
     _clone(_integrate_strokes, "_integrate_strokes_parallel"))
 PARALLEL_MIN_STROKES = 64
 

@@ -55,6 +55,21 @@ def test_peak_is_located_between_samples(model):
     assert res.peak_velocity_time == pytest.approx(ref["peak_velocity_time"], abs=1e-3 * model.config.stroke.duration)
 
 
+@pytest.mark.parametrize("t_peak", [0.537, 0.05, 1.96])  # mid-stroke, first and last step
+def test_quintic_peak_is_exact_for_a_quintic(t_peak):
+    """Sampled (v, dv/dt) of a degree-5 polynomial with its maximum between two samples:
+    the quintic Hermite refinement reproduces the polynomial, so its maximum exactly."""
+    from frog_env.dynamics import _quintic_peak
+
+    h, t = 0.1, np.linspace(0.0, 2.0, 21)
+    u = t - t_peak  # v = 1 - u^2 + 0.2 u^3 - 0.1 u^5: maximum 1 at u = 0
+    velocity, acceleration = 1 - u**2 + 0.2 * u**3 - 0.1 * u**5, -2 * u + 0.6 * u**2 - 0.5 * u**4
+    k = int(np.ceil(t_peak / h))  # the samples k - 1, k bracket the peak
+    value, time = _quintic_peak(velocity, acceleration, k, (k - 0.5) * h, h)
+    assert value == pytest.approx(1.0, abs=1e-14)
+    assert time == pytest.approx(t_peak, abs=1e-9)
+
+
 def test_thrust_components_add_up_exactly(model):
     rng = np.random.default_rng(0)
     res = model.simulate(rng.uniform(0, 0.8, 20), rng.uniform(0, 60, 20), rng.uniform(-0.5, 0.5, 20),

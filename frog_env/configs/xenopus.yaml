@@ -60,7 +60,8 @@ readings:
   widths: half              # half: Eq. 1-2 take the half-widths | full: they take 2x (full widths)
 
 numerics:
-  # Fixed RK4 steps per power stroke. The convergence study (python benchmarks/convergence.py)
-  # gives a worst relative error of peak and glide velocity against DOP853 of 4.5e-6 at 48
-  # steps, 2.2x inside the 1e-5 target (1.8e-6 at 64, for 1/3 more cost).
-  steps: 48
+  # Fixed RK4 steps per power stroke (even: work is integrated by Simpson's rule). The
+  # convergence study (python benchmarks/convergence.py) gives worst relative errors against
+  # DOP853 at 40 steps of 6.1e-7 (peak velocity), 6.3e-7 (glide) and 5.0e-6 (distance, on a
+  # stroke whose distance nearly cancels), 2x inside the 1e-5 target (2.5e-6 at 48).
+  steps: 40
