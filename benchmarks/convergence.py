@@ -4,7 +4,9 @@ For strokes at every corner and the middle of the trans x rot x phase box, from 
 from 0.5 m/s, prints the largest relative error of peak velocity, glide velocity and
 distance for each step count (a distance near zero, where forward and backward motion
 cancel, has the largest relative error). The default `numerics.steps` of
-configs/xenopus.yaml is chosen from this table.
+configs/xenopus.yaml is chosen from this table. A second table gives, for every other
+summary (work included, over the strokes within the leg's reach), the worst error against
+800 steps as a fraction of that summary's range over the strokes.
 
     python benchmarks/convergence.py [--config FILE]
 """
@@ -53,6 +55,22 @@ def main():
         print(f"{steps:>6} {relative_error(res.peak_velocity, peak_ref).max():10.2e} "
               f"{relative_error(res.glide_velocity, glide_ref).max():10.2e} "
               f"{relative_error(res.distance, distance_ref).max():10.2e}")
+    summary_errors(model, strokes)
+
+
+def summary_errors(model, strokes, step_counts=(32, 40, 48, 64), shown=4):
+    """Worst |error| / range of each summary against 800 steps; the `shown` largest (the
+    `_time_frac` twins of `_time` summaries left out)."""
+    strokes = strokes[:, model.leg_extension(strokes[0]) < 1.0]
+    fine = model.with_overrides({"numerics": {"steps": 800}}).simulate(*strokes).columns()
+    print(f"\nworst error / range of the other summaries against 800 steps ({strokes.shape[1]} strokes)")
+    for steps in step_counts:
+        res = model.with_overrides({"numerics": {"steps": steps}}).simulate(*strokes).columns()
+        errors = {name: np.max(np.abs(res[name] - ref)) / (np.ptp(ref) or 1.0)
+                  for name, ref in fine.items()
+                  if name not in ("trans", "rot", "phase", "v0") and not name.endswith("_frac")}
+        worst = sorted(errors, key=errors.get, reverse=True)[:shown]
+        print(f"{steps:>6} " + ", ".join(f"{name} {errors[name]:.1e}" for name in worst))
 
 
 if __name__ == "__main__":
