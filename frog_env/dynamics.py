@@ -25,9 +25,10 @@ from scipy.integrate import solve_ivp
 
 from . import hydrodynamics, kinematics, leg
 
-# FMA contraction and reciprocals of repeated divisors ("contract", "arcp") take ~15 % off the
-# kernel's time; neither assumes away NaN or inf nor reorders sums.
-_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "arcp"})
+# No fastmath flags: FMA contraction and reciprocal division change the last bits differently
+# in the vectorized loop over strokes and in the scalar one, and a stroke must give the same
+# bits alone or in a batch (the vector env equals the single env).
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
 _jit = numba.njit(**_OPTIONS)
 
 
@@ -186,7 +187,8 @@ def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
     body_inertia = p.body_mass * (1.0 + p.body_added_mass_coefficient)
     # §4 with Eq. 1 per foot (times drag_feet = 2) and Eq. 2's dv_n/dt term moved left.
     drag_t, drag_r = p.drag_feet * drag_t, p.drag_feet * drag_r
-    dv = (drag_t + drag_r + 2.0 * m11 * dv_t + amass_rot + drag_body) / (body_inertia + 2.0 * m11)
+    # A reciprocal of the foot's state alone: RK4's two mid-step stages share it.
+    dv = (drag_t + drag_r + 2.0 * m11 * dv_t + amass_rot + drag_body) * (1.0 / (body_inertia + 2.0 * m11))
     amass_trans = 2.0 * m11 * (dv_t - dv)  # Eq. 2, dv_n/dt term
     return dv, drag_t, drag_r, amass_trans, amass_rot, drag_body
 

@@ -2,6 +2,10 @@
 
 Elementwise in every argument (scalars or broadcasting numpy arrays), using only arithmetic
 and numpy ufuncs, so that `frog_env.dynamics` can compile the same code with numba.
+Divisions in the integrator's path are written as products with a reciprocal, a constant
+one or one that depends on the foot's state alone (shared by the calls at one state): the
+kernel is compiled without fastmath (see `frog_env.dynamics`), and a division costs as much
+as several multiplications in its vectorized loop.
 Symbols: `v_n` net aft foot velocity (v_t - v), `omega` foot angular velocity, `sin_theta`
 the sine of the foot angle theta_f (computed once per instant by the caller), `a`, `b` foot half-widths at ankle and tip, `c` foot length, `rho` water density.
 """
@@ -18,18 +22,18 @@ def abs_q_moments(v_n, omega, a, b, c):
     q_base, q_tip = v_n, v_n + omega * c
     # Length before the zero of q, clipped to [0, c]; where q keeps its sign over [0, c]
     # (or omega = 0) any value in [0, c] gives the same integral.
-    span = q_base - q_tip
-    r_star = c * np.minimum(np.maximum(q_base / (span + (span == 0.0)), 0.0), 1.0)
+    span = -omega * c  # q_base - q_tip
+    r_star = c * np.minimum(np.maximum(q_base * (1.0 / (span + (span == 0.0))), 0.0), 1.0)
     lin = a * omega + k * v_n  # w q = a v_n + lin r + k omega r^2
 
     def w_q_r0(r):  # int_0^r w q dr
-        return r * (a * v_n + r * (lin / 2.0 + r * k * omega / 3.0))
+        return r * (a * v_n + r * (0.5 * lin + r * k * omega * (1.0 / 3.0)))
 
     def w_q_r1(r):  # int_0^r w q r dr
-        return r * r * (a * v_n / 2.0 + r * (lin / 3.0 + r * k * omega / 4.0))
+        return r * r * (a * v_n * 0.5 + r * (lin * (1.0 / 3.0) + r * k * omega * 0.25))
 
     def w_q_r2(r):  # int_0^r w q r^2 dr
-        return r * r * r * (a * v_n / 3.0 + r * (lin / 4.0 + r * k * omega / 5.0))
+        return r * r * r * (a * v_n * (1.0 / 3.0) + r * (lin * 0.25 + r * k * omega * 0.2))
 
     s_base, s_tip = np.sign(q_base), np.sign(q_tip)
     j0 = s_base * w_q_r0(r_star) + s_tip * (w_q_r0(c) - w_q_r0(r_star))

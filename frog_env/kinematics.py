@@ -37,7 +37,7 @@ def foot_kinematics_tanh(tanh_u, tanh_phi, duration, trans, rot):
     dv_t = -2.0 * rate * trans * sech2_u * tanh_u
     # §2: theta_f = A_r/2 - (A_r/2) tanh(phi - u) + theta_i with theta_i = pi/2 - A_r/2
     # and A_r/2 = t_ps W_r / pi.
-    theta = 0.5 * np.pi - (duration * rot / np.pi) * tanh_s
+    theta = 0.5 * np.pi - (duration * rot * (1.0 / np.pi)) * tanh_s
     omega = rot * sech2_s  # §2: omega = W_r sech^2(phi - u)
     domega = 2.0 * rate * rot * sech2_s * tanh_s
     return v_t, dv_t, theta, omega, domega
