@@ -24,13 +24,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import hydrodynamics, kinematics, leg
-
-# No fastmath flags: FMA contraction and reciprocal division change the last bits differently
-# in the vectorized loop over strokes and in the scalar one, and a stroke must give the same
-# bits alone or in a batch (the vector env equals the single env).
-_OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
-_jit = numba.njit(**_OPTIONS)
-
+from .jit import njit
 
 def _compiled(module) -> dict:
     """numba builds of every function defined in `module`, calling one another compiled.
@@ -42,7 +36,7 @@ def _compiled(module) -> dict:
     for name, func in vars(module).items():
         if isinstance(func, types.FunctionType) and func.__module__ == module.__name__:
             clone = types.FunctionType(func.__code__, namespace, name, func.__defaults__)
-            namespace[name] = _jit(clone)
+            namespace[name] = njit(clone)
     return namespace
 
 
@@ -123,7 +117,7 @@ WORK_SUMMARIES = SUMMARIES[SUMMARIES.index("com_work"):]
 N_CHANNELS, N_SUMMARY = len(CHANNELS), len(SUMMARIES)
 
 
-@numba.njit(**_OPTIONS, inline="always")
+@njit(inline="always")
 def _cos(x):
     """cos(x) to a few ulp by Cody-Waite reduction and Cephes' minimax polynomials. numba has
     no vector libm here (no SVML), so np.cos would keep the kernel's loop over strokes from
@@ -144,17 +138,14 @@ def _cos(x):
     return -value if q == 1.0 or q == 2.0 else value
 
 
-@_jit
+@njit
 def foot_state(t, trans, rot, phi, p):
     """`foot_state_tanh` at time t (see there)."""
     u = np.pi * (t - 0.5 * p.duration) / p.duration
     return foot_state_tanh(np.tanh(u), np.tanh(phi), trans, rot, p)
 
 
-_jit_inline = numba.njit(**_OPTIONS, inline="always")
-
-
-@_jit_inline  # inlined into the kernel's loop over strokes, so that it vectorizes
+@njit(inline="always")  # inlined into the kernel's loop over strokes, so that it vectorizes
 def foot_state_tanh(tanh_u, tanh_phi, trans, rot, p):
     """The parts of the forces that depend on time only, not on the body's velocity.
 
@@ -171,7 +162,7 @@ def foot_state_tanh(tanh_u, tanh_phi, trans, rot, p):
     return v_t, dv_t, theta, omega, sin_theta, m11, amass_rot, domega
 
 
-@_jit_inline
+@njit(inline="always")
 def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
     """Every force on the frog at body velocity v, given the foot's `foot_state` (§3-4).
 
@@ -193,7 +184,7 @@ def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
     return dv, drag_t, drag_r, amass_trans, amass_rot, drag_body
 
 
-@_jit
+@njit
 def _parabolic_peak(y, k, sign, h):
     """Vertex (offset in s, value) of the parabola through sign * y[k-1:k+2], a maximum;
     sign * y[k] at an end."""
@@ -265,7 +256,7 @@ def _integrate_chunk(lo, hi, trans_all, rot_all, phi_all, v0_all, p, lp, steps, 
                 series[11:14, :, i] = np.nan
 
 
-@_jit
+@njit
 def _write_series(series, lo, m, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p):
     """The time series of strokes lo..lo+m-1 from their sampled velocities: the forces and
     the foot's state at each sample, and the displacement by the trapezoid-corrected
@@ -284,7 +275,7 @@ def _write_series(series, lo, m, steps, h, trans, rot, tanh_phi, tanh_u, velocit
             series[8, k, i], series[9, k, i], series[10, k, i] = s0[0], s0[3], s0[2]
 
 
-@_jit_inline
+@njit(inline="always")
 def _rk4_step(v, s0, s1, s2, h, p):
     """One classical RK4 step from body velocity v, given the foot's state (`foot_state`) at
     the step's start, middle and end. Returns (next v, forces at the start, distance
@@ -304,7 +295,7 @@ def _rk4_step(v, s0, s1, s2, h, p):
             w * (v + 2.0 * v2 + 2.0 * v3 + v4), impulses)
 
 
-@_jit_inline
+@njit(inline="always")
 def _store_step(j, v, v_next, f1, dx, d_imp, v_k, a_k, thrust_k, drag_k, amass_k,
                 x, imp_dt, imp_dr, imp_at, imp_ar, imp_bd):
     """Record stroke j's sample at the step's start and advance its state."""
@@ -320,7 +311,7 @@ def _store_step(j, v, v_next, f1, dx, d_imp, v_k, a_k, thrust_k, drag_k, amass_k
     v[j] = v_next
 
 
-@_jit
+@njit
 def _advance_many(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acceleration, thrust,
                   drag, amass, x, imp_half, imp_dt, imp_dr, imp_at, imp_ar, imp_bd):
     """The RK4 steps of m strokes, the strokes in the inner loop (vectorized across them)."""
@@ -338,7 +329,7 @@ def _advance_many(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acc
                         x, imp_dt, imp_dr, imp_at, imp_ar, imp_bd)
 
 
-@_jit
+@njit
 def _advance_one(m, steps, h, tanh_u, tanh_phi, trans, rot, v, p, velocity, acceleration, thrust,
                  drag, amass, x, imp_half, imp_dt, imp_dr, imp_at, imp_ar, imp_bd):
     """`_advance_many` for one stroke (an env step): a scalar loop that carries the foot's
@@ -375,7 +366,7 @@ def _integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_ser
     return summary, series
 
 
-@_jit
+@njit
 def _sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
     """Largest velocity of each stroke (columns of `velocity`, `acceleration`) and its time:
     the best sample, or a maximum between samples k-1 and k located on the cubic Hermite
@@ -392,7 +383,7 @@ def _sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
                 peak_v[j], peak_t[j], peak_k[j] = between, (k - 1) * h + offset, k
 
 
-@_jit
+@njit
 def _quintic_peak(velocity, acceleration, k, t_estimate, h):
     """(value, time) of the maximum between samples k-1 and k on the quintic Hermite
     interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the stroke's end),
@@ -428,7 +419,7 @@ def _quintic_peak(velocity, acceleration, k, t_estimate, h):
     return value, (centre + s) * h
 
 
-@_jit
+@njit
 def _force_extremes(thrust, drag, amass):
     """Sample indices (4, strokes) of each stroke's largest and smallest thrust and largest
     drag and added-mass thrusts, the first of equals as np.argmax; strokes in the inner loop."""
@@ -448,7 +439,7 @@ def _force_extremes(thrust, drag, amass):
     return k_extremes
 
 
-@_jit
+@njit
 def _hermite_peak(v0, a0, v1, a1, h):
     """Largest value (and its offset) of the cubic Hermite interpolant of (v, dv/dt) on one
     step, where dv/dt falls through zero inside it; (-inf, 0) where it does not."""
@@ -460,7 +451,7 @@ def _hermite_peak(v0, a0, v1, a1, h):
     return value, s * h
 
 
-@_jit
+@njit
 def _leg_momentum(t, trans, state, p, lp):
     """Forward momentum of both legs relative to the body and its rate (kg m/s, N), from
     the segments' centres of mass (MODEL.md §7: the legs swing aft as the body surges)."""
@@ -482,7 +473,7 @@ def _leg_momentum(t, trans, state, p, lp):
     return 2.0 * momentum, 2.0 * rate
 
 
-@_jit
+@njit
 def _body_point_samples(h, trans, tanh_phi, rot, tanh_u, velocity, acceleration, p, lp,
                         out_velocity, out_acceleration):
     """Velocity and acceleration of a point on the body at the samples, into `out_*`: the
@@ -494,7 +485,7 @@ def _body_point_samples(h, trans, tanh_phi, rot, tanh_u, velocity, acceleration,
         out_acceleration[k] = acceleration[k] - rate / p.body_mass
 
 
-@_jit
+@njit
 def _write_work(out, joint_power, h, trans, rot, tanh_phi, tanh_u, velocity, acceleration, p, lp):
     """Joint work of both legs by Simpson's rule over the samples, and COM work (§5); the
     joint powers go to `joint_power` (3, steps + 1) unless it is empty (series not kept)."""
@@ -554,7 +545,7 @@ def _write_work(out, joint_power, h, trans, rot, tanh_phi, tanh_u, velocity, acc
     out[j + 9] = extension_max
 
 
-@_jit
+@njit
 def _write_summary(out, duration, h, peak, distance, thrust, drag, amass, k_extremes, impulse,
                    impulse_first_half):
     """Fill one row of SUMMARIES, in its order; `peak` is (peak velocity, its time, glide
@@ -588,10 +579,10 @@ def _clone(func, name):
     return clone
 
 
-_integrate_chunk = _jit(_integrate_chunk)
+_integrate_chunk = njit(_integrate_chunk)
 # The same driver compiled twice: threads pay off only for batches of many strokes.
-_integrate_serial = _jit(_integrate_strokes)
-_integrate_parallel = numba.njit(**_OPTIONS, parallel=True)(
+_integrate_serial = njit(_integrate_strokes)
+_integrate_parallel = njit(parallel=True)(
     _clone(_integrate_strokes, "_integrate_strokes_parallel"))
 PARALLEL_MIN_STROKES = 64
 

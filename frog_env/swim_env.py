@@ -9,13 +9,13 @@ import math
 from typing import Any
 
 import gymnasium as gym
-import numba
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import dynamics
+from .jit import njit
 from .config import Config
 from .model import FrogModel, load_model
 
@@ -52,11 +52,10 @@ def _checked_single_action(action) -> tuple[list[float], bool]:
     return clipped, clipped != values
 
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-_glide_one = _jit(dynamics.glide)
+_glide_one = njit(dynamics.glide)
 
 
-@_jit
+@njit
 def _batch_strokes(actions, speed, max_trans, max_rot, fixed_phase):
     """The vector env's actions (n, 3) as strokes (4, n) of (trans, rot, phase, v0), the
     actions clipped to [-1, 1] (`action_to_stroke` in one compiled pass), whether each was
@@ -75,7 +74,7 @@ def _batch_strokes(actions, speed, max_trans, max_rot, fixed_phase):
     return strokes, clipped, finite
 
 
-@_jit
+@njit
 def _after_strokes(glide_velocity, peak_velocity, distance, efficiency, strokes_done, strokes,
                    glide_duration, reward_code, target_speed, p_values):
     """Per env after its stroke: speed handed on (after the glide, unless the episode

@@ -1,0 +1,56 @@
+"""The compiled code's on-disk cache follows edits to any module it is compiled from."""
+import importlib
+import os
+import pkgutil
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from numba.core.registry import CPUDispatcher
+
+import frog_env
+from frog_env import jit
+
+FORCES_AT_REST = """
+import frog_env
+from frog_env import dynamics
+p = frog_env.load_model().params
+print(frog_env.__file__)
+print(dynamics.forces(0.5, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, p)[5])  # body drag at 0.5 m/s
+"""
+
+
+def _body_drag_in_a_fresh_process(package_root):
+    env = {**os.environ, "PYTHONPATH": str(package_root)}
+    out = subprocess.run([sys.executable, "-c", FORCES_AT_REST], cwd=package_root, env=env,
+                         check=True, capture_output=True, text=True).stdout.split()
+    assert Path(out[0]).is_relative_to(package_root)  # the copy, not the installed package
+    return float(out[1])
+
+
+def test_an_edited_equation_reaches_the_cached_kernel(tmp_path):
+    """numba keys a cache on the function's own file; `dynamics.forces` compiles
+    `hydrodynamics.body_drag` from another, and must not keep its old code once cached."""
+    shutil.copytree(Path(frog_env.__file__).parent, tmp_path / "frog_env",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    before = _body_drag_in_a_fresh_process(tmp_path)  # compiles and caches
+    hydro = tmp_path / "frog_env" / "hydrodynamics.py"
+    source = hydro.read_text()
+    assert source.count("return -0.5 * rho * frontal_area") == 1
+    hydro.write_text(source.replace("return -0.5 * rho * frontal_area", "return -1.0 * rho * frontal_area"))
+    assert _body_drag_in_a_fresh_process(tmp_path) == 2.0 * before < 0.0
+
+
+def test_every_compiled_function_is_cached_through_frog_env_jit():
+    """All numba functions of the package come from `frog_env.jit.njit`, from a module of
+    `COMPILED_MODULES` (whose digest keys the cache)."""
+    found = 0
+    for info in pkgutil.iter_modules(frog_env.__path__):
+        module = importlib.import_module(f"frog_env.{info.name}")
+        for value in vars(module).values():
+            if isinstance(value, CPUDispatcher):
+                found += 1
+                assert isinstance(value._cache, jit._FunctionCache), value
+                assert Path(value.py_func.__code__.co_filename).stem in jit.COMPILED_MODULES, value
+    assert found > 20
