@@ -185,17 +185,38 @@ def forces(v, v_t, dv_t, omega, sin_theta, m11, amass_rot, p):
 
 
 @njit
-def _parabolic_peak(y, k, sign, h):
-    """Vertex (offset in s, value) of the parabola through sign * y[k-1:k+2], a maximum;
-    sign * y[k] at an end."""
-    if k == 0 or k == y.shape[0] - 1:
+def _sampled_extremum(y, k, sign, h):
+    """(offset in s from sample k, value) of the maximum of sign * y near its largest sample
+    k: on the quartic through the five samples around k (k's neighbours at the ends of the
+    stroke), error O(h^4) in time and O(h^5) in value where a parabola's are O(h^2) and
+    O(h^3); sign * y[k] itself at an end. Newton steps from the parabola's vertex, within a
+    sample of k (where the samples put the maximum); the vertex where they fail."""
+    last = y.shape[0] - 1
+    if k == 0 or k == last:
         return 0.0, sign * y[k]
     before, at, after = sign * y[k - 1], sign * y[k], sign * y[k + 1]
     curvature = before - 2.0 * at + after
     if curvature >= 0.0:
         return 0.0, at
-    delta = 0.5 * (before - after) / curvature
-    return delta * h, at - 0.25 * (before - after) * delta
+    vertex = 0.5 * (before - after) / curvature  # parabola through k-1, k, k+1
+    vertex_value = at - 0.25 * (before - after) * vertex
+    c = min(max(k, 2), last - 2)  # quartic P(s) = sum a_i s^i through samples c-2..c+2
+    f_mm, f_m, f_0, f_p, f_pp = (sign * y[c - 2], sign * y[c - 1], sign * y[c], sign * y[c + 1],
+                                 sign * y[c + 2])
+    a1 = (f_mm - 8.0 * f_m + 8.0 * f_p - f_pp) * (1.0 / 12.0)
+    a2 = (-f_mm + 16.0 * f_m - 30.0 * f_0 + 16.0 * f_p - f_pp) * (1.0 / 24.0)
+    a3 = (-f_mm + 2.0 * f_m - 2.0 * f_p + f_pp) * (1.0 / 12.0)
+    a4 = (f_mm - 4.0 * f_m + 6.0 * f_0 - 4.0 * f_p + f_pp) * (1.0 / 24.0)
+    s = k - c + vertex
+    for _ in range(6):
+        slope = a1 + s * (2.0 * a2 + s * (3.0 * a3 + s * 4.0 * a4))
+        bend = 2.0 * a2 + s * (6.0 * a3 + s * 12.0 * a4)
+        if not bend < 0.0:
+            return vertex * h, vertex_value
+        s -= slope / bend
+    if not abs(s - (k - c)) <= 1.0:
+        return vertex * h, vertex_value
+    return (s - (k - c)) * h, f_0 + s * (a1 + s * (a2 + s * (a3 + s * a4)))
 
 
 def _integrate_chunk(lo, hi, trans_all, rot_all, phi_all, v0_all, p, lp, steps, keep_series,
@@ -552,8 +573,8 @@ def _write_summary(out, duration, h, peak, distance, thrust, drag, amass, k_extr
     velocity), `k_extremes` the samples of `_force_extremes`."""
     peak_v, peak_t, glide_v = peak
     k_max, k_min = k_extremes[0], k_extremes[1]
-    dt_max, thrust_max = _parabolic_peak(thrust, k_max, 1.0, h)
-    dt_min, minus_thrust_min = _parabolic_peak(thrust, k_min, -1.0, h)
+    dt_max, thrust_max = _sampled_extremum(thrust, k_max, 1.0, h)
+    dt_min, minus_thrust_min = _sampled_extremum(thrust, k_min, -1.0, h)
     out[0], out[1], out[2] = peak_v, peak_t, glide_v
     out[3] = 100.0 * (peak_v - glide_v) / peak_v if peak_v > 0.0 else 0.0
     out[4] = distance
@@ -561,8 +582,8 @@ def _write_summary(out, duration, h, peak, distance, thrust, drag, amass, k_extr
     out[7] = out[6] / duration
     out[8], out[9] = max(minus_thrust_min, 0.0), k_min * h + dt_min
     out[10] = out[9] / duration
-    out[11] = _parabolic_peak(drag, k_extremes[2], 1.0, h)[1]
-    out[12] = _parabolic_peak(amass, k_extremes[3], 1.0, h)[1]
+    out[11] = _sampled_extremum(drag, k_extremes[2], 1.0, h)[1]
+    out[12] = _sampled_extremum(amass, k_extremes[3], 1.0, h)[1]
     drag_t, drag_r, amass_t, amass_r = impulse[0], impulse[1], impulse[2], impulse[3]
     total = drag_t + drag_r + amass_t + amass_r
     out[13], out[14], out[15] = total, drag_t + amass_t, drag_r + amass_r

@@ -70,6 +70,21 @@ def test_quintic_peak_is_exact_for_a_quintic(t_peak):
     assert time == pytest.approx(t_peak, abs=1e-9)
 
 
+@pytest.mark.parametrize("t_peak, sign", [(0.537, 1.0), (0.11, -1.0), (1.93, 1.0)])
+def test_sampled_extremum_is_exact_for_a_quartic(t_peak, sign):
+    """Samples of a quartic with its extremum between samples (a minimum for sign -1), also
+    next to the stroke's ends: the force peaks' refinement reproduces it exactly."""
+    from frog_env.dynamics import _sampled_extremum
+
+    h, t = 0.1, np.linspace(0.0, 2.0, 21)
+    u = t - t_peak  # sign * y = 2 - u^2 + 0.3 u^3 - 0.2 u^4: maximum 2 at u = 0
+    y = sign * (2.0 - u**2 + 0.3 * u**3 - 0.2 * u**4)
+    k = int(np.argmax(sign * y))
+    offset, value = _sampled_extremum(y, k, sign, h)
+    assert value == pytest.approx(2.0, abs=1e-13)
+    assert k * h + offset == pytest.approx(t_peak, abs=1e-9)
+
+
 def test_thrust_components_add_up_exactly(model):
     rng = np.random.default_rng(0)
     res = model.simulate(rng.uniform(0, 0.8, 20), rng.uniform(0, 60, 20), rng.uniform(-0.5, 0.5, 20),
