@@ -208,12 +208,15 @@ def _sampled_extremum(y, k, sign, h):
     a3 = (-f_mm + 2.0 * f_m - 2.0 * f_p + f_pp) * (1.0 / 12.0)
     a4 = (f_mm - 4.0 * f_m + 6.0 * f_0 - 4.0 * f_p + f_pp) * (1.0 / 24.0)
     s = k - c + vertex
-    for _ in range(6):
+    for _ in range(8):  # quadratic convergence from the vertex: about 3 steps
         slope = a1 + s * (2.0 * a2 + s * (3.0 * a3 + s * 4.0 * a4))
         bend = 2.0 * a2 + s * (6.0 * a3 + s * 12.0 * a4)
         if not bend < 0.0:
             return vertex * h, vertex_value
-        s -= slope / bend
+        step = slope / bend
+        s -= step
+        if abs(step) < 1e-13:
+            break
     if not abs(s - (k - c)) <= 1.0:
         return vertex * h, vertex_value
     return (s - (k - c)) * h, f_0 + s * (a1 + s * (a2 + s * (a3 + s * a4)))
@@ -427,7 +430,7 @@ def _quintic_peak(velocity, acceleration, k, t_estimate, h):
     c2, c3 = even - c4, odd - c5
     lo, hi = float(k - 1 - centre), float(k - centre)
     s = min(max(t_estimate / h - centre, lo), hi)
-    for _ in range(8):
+    for _ in range(40):  # bisection alone would need about 40 halvings
         slope = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
         if slope > 0.0:
             lo = s
@@ -435,7 +438,10 @@ def _quintic_peak(velocity, acceleration, k, t_estimate, h):
             hi = s
         curvature = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
         newton = s - slope / curvature if curvature < 0.0 else lo - 1.0
-        s = newton if lo <= newton <= hi else 0.5 * (lo + hi)
+        step = (newton if lo <= newton <= hi else 0.5 * (lo + hi)) - s
+        s += step
+        if abs(step) < 1e-13:
+            break
     value = v_mid + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
     return value, (centre + s) * h
 
