@@ -412,7 +412,7 @@ def _quintic_peak(velocity, acceleration, k, t_estimate, h):
     """(value, time) of the maximum between samples k-1 and k on the quintic Hermite
     interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the stroke's end),
     starting from the cubic's `t_estimate`: error O(h^6) where the cubic's is O(h^4), which
-    would set the step count (issue 2's 1e-5).
+    would otherwise set the step count needed for the 1e-5 accuracy target.
 
     P(s) = sum c_i s^i on s = t/h - centre matches v and h dv/dt at s = -1, 0, 1. Its slope
     is h dv/dt at the samples, so it falls through zero between k-1 and k; Newton steps on
