@@ -160,6 +160,8 @@ def njit(func=None, **options):
 
     def decorate(f):
         dispatcher = numba.njit(**{**OPTIONS, **options})(f)
+        if numba.config.DISABLE_JIT:  # numba returns the plain function
+            return dispatcher
         if _CACHE_DIR is not None:
             dispatcher._cache = _FunctionCache(dispatcher.py_func)  # what cache=True would set
             _serialised(dispatcher)

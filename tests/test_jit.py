@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 from numba.core.registry import CPUDispatcher
 
 import frog_env
@@ -73,3 +74,27 @@ def test_every_compiled_function_is_cached_through_frog_env_jit():
                 assert isinstance(value._cache, jit._FunctionCache), value
                 assert Path(value.py_func.__code__.co_filename).stem in jit.COMPILED_MODULES, value
     assert found > 20
+
+
+UNCOMPILED_STROKES = """
+import numpy as np, frog_env
+res = frog_env.load_model().simulate(trans=[0.6, 1.1], rot=[40.0, 90.0], phase=[0.0, 0.2])
+print(*res.peak_velocity, *res.glide_velocity, *res.efficiency)
+"""
+
+
+def test_the_model_runs_uncompiled_and_agrees_with_its_compiled_build():
+    """Under NUMBA_DISABLE_JIT (numba's way to debug compiled code in Python), the package
+    imports and the interpreted source gives the compiled kernel's results, to rounding:
+    numba's typing (integer division, casts, wraparound) changes nothing."""
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    out = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", UNCOMPILED_STROKES],
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
+    res = frog_env.load_model().simulate(trans=[0.6, 1.1], rot=[40.0, 90.0], phase=[0.0, 0.2])
+    compiled = [*res.peak_velocity, *res.glide_velocity, *res.efficiency]
+    np.testing.assert_allclose([float(x) for x in out], compiled, rtol=1e-12)
