@@ -8,6 +8,9 @@ Each time is the wall time of a fresh subprocess, from its start to the end of i
 - cold (empty cache folder): at most 5 s;
 - 8 AsyncVectorEnv workers, cold: at most 1.2x one cold process (one compiles, the others
   wait for it and load its result: frog_env.jit's compile lock).
+Where the ahead-of-time kernels are in use (frog_env.precompiled, built by `pip install`),
+nothing is compiled before the first step, warm or cold; then 8 workers cost 8 interpreters
+starting on the same cores, and 8 Swimmer-v5 workers are measured for scale.
 """
 
 from __future__ import annotations
@@ -21,6 +24,8 @@ import sys
 import tempfile
 import time
 
+from frog_env import precompiled
+
 FIRST_STEP = """
 import gymnasium as gym
 {imports}
@@ -30,8 +35,8 @@ env.step(env.action_space.sample())
 """
 ASYNC_FIRST_STEP = """
 import gymnasium as gym
-import frog_env
-envs = gym.vector.AsyncVectorEnv([lambda: gym.make("FrogSwim-v0")] * {workers})
+{imports}
+envs = gym.vector.AsyncVectorEnv([lambda: gym.make({env_id!r})] * {workers})
 envs.reset(seed=0)
 envs.step(envs.action_space.sample())
 envs.close()
@@ -75,7 +80,15 @@ def main() -> None:
     swimmer = FIRST_STEP.format(imports="", env_id="Swimmer-v5")
     with tempfile.TemporaryDirectory() as cold_one, tempfile.TemporaryDirectory() as cold_many:
         cold, cold_cpu = wall_and_cpu_seconds(frog, cold_one)
-        cold_async = seconds(ASYNC_FIRST_STEP.format(workers=args.workers), cold_many)
+        cold_async = seconds(
+            ASYNC_FIRST_STEP.format(
+                imports="import frog_env", env_id="FrogSwim-v0", workers=args.workers
+            ),
+            cold_many,
+        )
+        swimmer_async = seconds(
+            ASYNC_FIRST_STEP.format(imports="", env_id="Swimmer-v5", workers=args.workers)
+        )
         seconds(frog)  # the default cache, warm for the warm runs
         warm = median_seconds(frog, args.repeats)
         reference = median_seconds(swimmer, args.repeats)
@@ -101,10 +114,16 @@ def main() -> None:
             cold_async,
             f"{cold_async / cold:.2f}x one cold process (goal <= 1.2x)",
         ),
+        (
+            f"{args.workers} async Swimmer-v5 workers, first step",
+            swimmer_async,
+            f"FrogSwim's cold ones take {cold_async / swimmer_async:.2f}x",
+        ),
     ]
     print(
         f"Time to the first step, fresh process (median of {args.repeats} when warm), "
-        f"{os.cpu_count()} CPUs"
+        f"{os.cpu_count()} CPUs; ahead-of-time kernels "
+        f"{'in use' if precompiled.in_use() else 'not in use: numba compiles when cold'}"
     )
     for name, value, note in rows:
         print(f"  {name:<42} {value:7.2f} s  {note}")

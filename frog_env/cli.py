@@ -311,11 +311,13 @@ def _add_config_argument(p, help="YAML file merged over configs/xenopus.yaml") -
 
 def cmd_warmup(args) -> None:
     """Compile (or load from the cache) the kernels of every public call: one stroke and a
-    batch (the serial and the threaded kernel), the env and the vector env, one step each."""
+    batch (the serial and the threaded kernel), the env and the vector env, one step each;
+    say whether the ahead-of-time kernels (frog_env.precompiled) serve the single env."""
     import time
 
     import gymnasium as gym
 
+    from . import precompiled
     from .jit import cache_in_use, compile_counts
 
     batch = 256  # strokes, past the size from which the threaded kernel runs
@@ -336,6 +338,13 @@ def cmd_warmup(args) -> None:
         f"compiled {compiled} and loaded {loaded} kernels in "
         f"{time.perf_counter() - start:.1f} s; cache: {cache_in_use() or 'none (in memory)'}"
     )
+    if precompiled.in_use():
+        print("ahead-of-time kernels: in use (a single env starts without compiling)")
+    else:
+        print(
+            "ahead-of-time kernels: not in use (not built, or built from other sources: "
+            "reinstall to rebuild them); a fresh cache compiles before the first step"
+        )
 
 
 def cmd_experiment(args) -> None:

@@ -17,7 +17,7 @@ import types
 import numba
 import numpy as np
 
-from . import work
+from . import precompiled, work
 from .builds import hydrodynamics, kinematics
 from .dynamics import Parameters, foot_state, forces
 from .jit import njit
@@ -319,10 +319,13 @@ def _renamed(func, name):
     return clone
 
 
-_integrate_serial = njit(_integrate_strokes)
+integrate_serial = njit(_integrate_strokes)  # built ahead of time too: frog_env.precompiled
 _integrate_parallel = njit(parallel=True)(
     _renamed(_integrate_strokes, "_integrate_strokes_parallel")
 )
+
+
+_serial_entry = precompiled.entry("integrate_serial", integrate_serial)
 
 
 def integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work):
@@ -342,6 +345,4 @@ def integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_seri
             with_work,
             numba.get_num_threads(),
         )
-    return _integrate_serial(
-        trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work, 1
-    )
+    return _serial_entry(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work, 1)

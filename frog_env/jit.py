@@ -3,8 +3,8 @@
 numba keys a function's cache on the source of its own file only, so a cached kernel keeps
 stale code of an equation edited in another module (numba issue #1833: the kernel compiles
 the equations of several modules, and the env's bookkeeping compiles the glide). Here the
-cache of every function is keyed by one digest of all of `COMPILED_MODULES`: an edit to any
-of them recompiles everything once (seconds), and never runs stale code.
+cache of every function is keyed by one digest of all of `frog_env.sources.COMPILED_MODULES`:
+an edit to any of them recompiles everything once, and never runs stale code.
 
 Where the cache lives: `$NUMBA_CACHE_DIR/frog_env-<digest>` if that variable is set, else
 numba's user-wide cache folder (`~/.cache/numba/frog_env-<digest>` on Linux). Nothing is
@@ -16,7 +16,6 @@ The first compile of a kernel is serialised across processes by a lock file in t
 N processes starting on a cold cache compile once, and the others load the result.
 """
 
-import hashlib
 import os
 import tempfile
 import warnings
@@ -29,35 +28,12 @@ from numba.core.compiler_lock import global_compiler_lock
 from numba.core.registry import CPUDispatcher
 from numba.misc.appdirs import AppDirs
 
-# The modules whose functions numba compiles, or whose constants compiled code freezes;
-# tests/test_jit.py checks that every compiled function comes from one.
-COMPILED_MODULES = (
-    "kinematics",
-    "hydrodynamics",
-    "leg",
-    "builds",
-    "vecmath",
-    "dynamics",
-    "layout",
-    "peaks",
-    "work",
-    "summaries",
-    "integrator",
-    "objectives",
-    "swim_rules",
-)
+from .sources import sources_digest
+
 # No fastmath flags: FMA contraction and reciprocal division would change the last bits
 # differently in the kernel's vectorized loop over strokes and in its scalar one, and a stroke
 # must give the same bits alone or in a batch (the vector env equals the single env).
 OPTIONS = dict(nogil=True, error_model="numpy")
-
-
-def sources_digest() -> str:
-    """SHA-256 of the sources of `COMPILED_MODULES`."""
-    digest = hashlib.sha256()
-    for name in COMPILED_MODULES:
-        digest.update((Path(__file__).with_name(f"{name}.py")).read_bytes())
-    return digest.hexdigest()
 
 
 def cache_dir() -> Path:

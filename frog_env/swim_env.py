@@ -15,16 +15,17 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 
+from . import precompiled, swim_rules
 from .config import Config
 from .model import FrogModel
-from .swim_rules import (
-    after_stroke,
-    checked_actions,
-    first_observations,
-    stroke_of_action,
-)
+from .swim_rules import checked_actions
 from .swim_task import FrogSwimTask
 from .swim_vector_env import FrogSwimVectorEnv
+
+# The rules a step calls from Python, ahead-of-time builds where they can be used.
+after_stroke = precompiled.entry("after_stroke", swim_rules.after_stroke)
+first_observations = precompiled.entry("first_observations", swim_rules.first_observations)
+stroke_of_action = precompiled.entry("stroke_of_action", swim_rules.stroke_of_action)
 
 __all__ = ["FrogSwimEnv", "FrogSwimVectorEnv"]
 

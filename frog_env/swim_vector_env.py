@@ -10,10 +10,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from . import precompiled, swim_rules
 from .config import Config
 from .model import FrogModel
-from .swim_rules import checked_actions, first_observations, strokes_of_actions
+from .swim_rules import checked_actions, strokes_of_actions
 from .swim_task import FrogSwimTask
+
+first_observations = precompiled.entry("first_observations", swim_rules.first_observations)
 
 
 class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):

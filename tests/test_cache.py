@@ -144,3 +144,21 @@ def test_after_warmup_the_public_calls_compile_nothing():
     assert out.returncode == 0, out.stderr
     compiled, loaded = map(int, out.stdout.split())
     assert compiled == 0 and loaded >= 4
+
+
+def test_a_fresh_install_steps_the_env_without_compiling(tmp_path):
+    """With an empty cache, a single env's make, reset and steps, and a small `simulate`,
+    run the ahead-of-time kernels: nothing is compiled, nothing written to the cache."""
+    code = (
+        "import gymnasium as gym, frog_env, frog_env.jit as jit\n"
+        "e = gym.make('FrogSwim-v0', reward='efficiency', strokes=3, glide_duration=0.1)\n"
+        "e.reset(seed=1)\n"
+        "for _ in range(3): e.step(e.action_space.sample())\n"
+        "frog_env.load_model().simulate([0.3, 0.6], 20.0)\n"
+        "print(*jit.compile_counts())"
+    )
+    cache = tmp_path / "cache"
+    out = _python(code, env={"NUMBA_CACHE_DIR": str(cache)})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["0", "0"]
+    assert not any(p.suffix in (".nbi", ".nbc") for p in cache.rglob("*"))

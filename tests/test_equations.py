@@ -179,10 +179,13 @@ print(json.dumps(out))
 
 
 def _copy(root: Path, name: str, module=None, text=None, replacement=None):
-    """The package as `name` under root, its jit the identity and one edit applied."""
+    """The package as `name` under root, its jit the identity (and no ahead-of-time
+    kernels) and one edit applied."""
     target = root / name
     shutil.copytree(
-        Path(frog_env.__file__).parent, target, ignore=shutil.ignore_patterns("__pycache__")
+        Path(frog_env.__file__).parent,
+        target,
+        ignore=shutil.ignore_patterns("__pycache__", "_precompiled*"),
     )
     (target / "jit.py").write_text(IDENTITY_JIT)
     if module is not None:

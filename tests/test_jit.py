@@ -12,19 +12,20 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 import frog_env
-from frog_env import jit
+from frog_env import jit, sources
 
 FORCES_AT_REST = """
 import frog_env
-from frog_env import dynamics
-p = frog_env.load_model().params
+from frog_env import dynamics, precompiled
+model = frog_env.load_model()
 print(frog_env.__file__)
 still_foot = dynamics.FootState(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0)
-print(dynamics.forces(0.5, still_foot, p).body_drag)  # body drag at 0.5 m/s
+print(dynamics.forces(0.5, still_foot, model.params).body_drag)  # body drag at 0.5 m/s
+print(model.simulate(1.0, 60.0, series=False).glide_velocity, precompiled.in_use())
 """
 
 
-def _body_drag_in_a_fresh_process(package_root):
+def _body_drag_glide_and_precompiled(package_root):
     env = {**os.environ, "PYTHONPATH": str(package_root)}
     out = subprocess.run(
         [sys.executable, "-c", FORCES_AT_REST],
@@ -35,25 +36,30 @@ def _body_drag_in_a_fresh_process(package_root):
         text=True,
     ).stdout.split()
     assert Path(out[0]).is_relative_to(package_root)  # the copy, not the installed package
-    return float(out[1])
+    return float(out[1]), float(out[2]), out[3] == "True"
 
 
 def test_an_edited_equation_reaches_the_cached_kernel(tmp_path):
     """numba keys a cache on the function's own file; `dynamics.forces` compiles
-    `hydrodynamics.body_drag` from another, and must not keep its old code once cached."""
+    `hydrodynamics.body_drag` from another, and must not keep its old code once cached.
+    Nor may the ahead-of-time kernels, built from the old source, run (frog_env.precompiled):
+    the copy carries them, and the edit turns them off."""
     shutil.copytree(
         Path(frog_env.__file__).parent,
         tmp_path / "frog_env",
         ignore=shutil.ignore_patterns("__pycache__"),
     )
-    before = _body_drag_in_a_fresh_process(tmp_path)  # compiles and caches
+    before, glide_before, precompiled_before = _body_drag_glide_and_precompiled(tmp_path)
     hydro = tmp_path / "frog_env" / "hydrodynamics.py"
     source = hydro.read_text()
     assert source.count("return -0.5 * rho * frontal_area") == 1
     hydro.write_text(
         source.replace("return -0.5 * rho * frontal_area", "return -1.0 * rho * frontal_area")
     )
-    assert _body_drag_in_a_fresh_process(tmp_path) == 2.0 * before < 0.0
+    after, glide_after, precompiled_after = _body_drag_glide_and_precompiled(tmp_path)
+    assert after == 2.0 * before < 0.0
+    assert glide_after < glide_before
+    assert precompiled_before and not precompiled_after
 
 
 def test_every_compiled_function_is_cached_through_frog_env_jit():
@@ -72,7 +78,8 @@ def test_every_compiled_function_is_cached_through_frog_env_jit():
             if isinstance(value, CPUDispatcher):
                 found += 1
                 assert isinstance(value._cache, jit._FunctionCache), value
-                assert Path(value.py_func.__code__.co_filename).stem in jit.COMPILED_MODULES, value
+                source = Path(value.py_func.__code__.co_filename).stem
+                assert source in sources.COMPILED_MODULES, value
     assert found > 20
 
 

@@ -1,0 +1,80 @@
+"""The ahead-of-time kernels (frog_env.precompiled) are numba's JIT builds to the bit."""
+
+import numpy as np
+import pytest
+
+import frog_env
+from frog_env import integrator, precompiled, swim_rules
+
+
+def test_the_installed_package_runs_its_ahead_of_time_kernels():
+    """`pip install` built them from these sources (else a fresh install compiles for
+    20-40 s before its first step)."""
+    assert precompiled.in_use()
+
+
+def _builds(name):
+    module, function = precompiled.ENTRY_POINTS[name]
+    jit_build = getattr({"integrator": integrator, "swim_rules": swim_rules}[module], function)
+    aot_build = precompiled.entry(name, None)
+    assert aot_build is not None and aot_build is not jit_build
+    return aot_build, jit_build
+
+
+def _assert_same_bits(a, b):
+    if isinstance(a, tuple):
+        assert len(a) == len(b)
+        for x, y in zip(a, b, strict=True):
+            _assert_same_bits(x, y)
+    else:
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b), strict=True)
+
+
+@pytest.mark.parametrize("overrides", [{}, {"readings": {"velocity_reference": "body"}}])
+@pytest.mark.parametrize("with_work", [True, False])
+def test_integrate_serial(overrides, with_work):
+    aot_build, jit_build = _builds("integrate_serial")
+    model = frog_env.load_model(overrides) if overrides else frog_env.load_model()
+    rng = np.random.default_rng(7)
+    n = integrator.PARALLEL_MIN_STROKES - 1  # the largest batch the serial build takes
+    low, high = model.operating_range()["trans"]
+    trans = rng.uniform(low, 0.3 * high, n)  # within the leg's reach, for the work
+    rot = rng.uniform(*model.operating_range()["rot"], n)
+    phi = np.pi * rng.uniform(-1.0, 1.0, n)
+    v0 = rng.uniform(-0.5, 2.0, n)
+    for strokes in ((trans, rot, phi, v0), (trans[:1], rot[:1], phi[:1], v0[:1])):
+        args = (*strokes, tuple(model.params), tuple(model.leg_params), 40, True, with_work, 1)
+        _assert_same_bits(aot_build(*args), jit_build(*args))
+
+
+def test_stroke_of_action():
+    aot_build, jit_build = _builds("stroke_of_action")
+    rng = np.random.default_rng(8)
+    for rules in ((1.5, 90.0, np.nan, np.nan, 0.1), (1.5, 90.0, 0.2, 2.0, 0.0)):
+        for action in rng.uniform(-1.5, 1.5, (200, 4)):
+            _assert_same_bits(aot_build(*action, rules), jit_build(*action, rules))
+
+
+def test_after_stroke_for_every_reward():
+    aot_build, jit_build = _builds("after_stroke")
+    p_values = tuple(frog_env.load_model().params)
+    rng = np.random.default_rng(9)
+    for code in range(len(swim_rules.REWARDS)):
+        for strokes_done in (0, 1, 2):
+            stroke = tuple(rng.uniform(0.05, 1.0, 6))
+            episode = tuple(rng.uniform(0.0, 1.0, 3))
+            task = (3, code, 0.5, 0.3, 0.01, 0.2, 0.04)
+            glide_time = float(rng.uniform(0.0, 0.5))
+            results = []
+            for build in (aot_build, jit_build):
+                obs = np.zeros((2, 4), dtype=np.float32)
+                results.append(
+                    (build(strokes_done, glide_time, stroke, episode, task, p_values, obs, 1), obs)
+                )
+            _assert_same_bits(*results)
+
+
+def test_first_observations():
+    aot_build, jit_build = _builds("first_observations")
+    speeds = np.random.default_rng(10).uniform(-20.0, 20.0, 50)
+    _assert_same_bits(aot_build(speeds), jit_build(speeds))
