@@ -21,7 +21,7 @@ import numpy as np
 
 from . import __version__, objectives
 from .biology import STROKE_AXES, bootstrap_mean_distances, live_frogs
-from .io import atomic_path, write_json, write_text
+from .io import atomic_path, write_json, write_text, write_yaml
 from .model import FrogModel
 
 GRID = (33, 33, 21)  # steps of trans, rot and phase (phase over [-0.5, 0.5], the env's range)
@@ -919,10 +919,7 @@ def ppo_subset(
         if config:
             env_kwargs["config"] = config
         run = out_dir / "ppo" / env_kwargs["reward"]
-        write_text(
-            run / "source.yaml",
-            yaml.safe_dump({ENV_ID: {**base, "env_kwargs": env_kwargs}}, sort_keys=False),
-        )
+        write_yaml(run / "source.yaml", {ENV_ID: {**base, "env_kwargs": env_kwargs}})
         agent = train(run / "source.yaml", run, timesteps=timesteps, seed=seed, progress=False)
         learned_return, strokes = rollout_return(gym.make(ENV_ID, **env_kwargs), agent, seed=seed)
         learned = np.array(strokes[0])

@@ -248,11 +248,22 @@ class StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-StrictLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
+class StrictDumper(yaml.SafeDumper):
+    """`yaml.safe_dump`, quoting the strings `StrictLoader` would read as floats (`'1e3'`),
+    so that a file the project writes reads back as the data it was written from."""
+
+
+for _resolving in (StrictLoader, StrictDumper):
+    _resolving.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+        list("-+0123456789"),
+    )
+
+
+def yaml_text(data: Any) -> str:
+    """`data` as YAML, in its key order, that `read_yaml` reads back as `data`."""
+    return yaml.dump(data, Dumper=StrictDumper, sort_keys=False)
 
 
 def read_yaml(path: str | Path, what: str = "config file") -> Any:

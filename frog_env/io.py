@@ -25,8 +25,6 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 _UMASK = os.umask(0)  # read the process's umask (only by setting it), then restore it
 os.umask(_UMASK)
 
@@ -106,5 +104,7 @@ def write_json(target: str | Path, data: Any) -> None:
 
 
 def write_yaml(target: str | Path, data: Any) -> None:
-    """`yaml.safe_dump(data)` in the given key order, atomically."""
-    write_text(target, yaml.safe_dump(data, sort_keys=False))
+    """`frog_env.config.yaml_text(data)`, atomically."""
+    from .config import yaml_text
+
+    write_text(target, yaml_text(data))

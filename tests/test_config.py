@@ -201,3 +201,17 @@ def test_field_reference_in_docs_lists_every_result_field():
     assert docs.read_text() == field_reference()
     assert all(f"`{name}`" in docs.read_text() for name in {**SUMMARY_FIELDS, **SERIES_FIELDS})
     assert set(SUMMARY_FIELDS) <= set(paper.SWEEP_COLUMNS)
+
+
+def test_a_string_that_reads_as_a_float_is_written_quoted(tmp_path):
+    """`read_yaml` reads `1e3` as a float (YAML 1.2), which PyYAML's dumper writes bare for
+    the string '1e3' (YAML 1.1): the project's own files would change meaning."""
+    from frog_env.config import read_yaml
+    from frog_env.io import write_yaml
+
+    data = {"name": "1e3", "other": "0E0", "number": 1e3, "text": "e3"}
+    write_yaml(tmp_path / "a.yaml", data)
+    assert read_yaml(tmp_path / "a.yaml") == data
+    write_yaml(tmp_path / "b.yaml", {"body": {"drag_coefficient": "0E0"}})
+    with pytest.raises(ConfigError, match="body.drag_coefficient must be a number"):
+        load_config(tmp_path / "b.yaml")

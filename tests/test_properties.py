@@ -9,7 +9,6 @@ from io import StringIO
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -62,13 +61,14 @@ def test_any_config_value_is_taken_exactly_or_refused_naming_the_key(key, value)
 @given(st.dictionaries(st.sampled_from(KEYS), values, max_size=4))
 @settings(max_examples=100)
 def test_a_yaml_file_means_what_its_mapping_means(tmp_path_factory, overrides):
-    """Writing overrides as YAML and loading the file gives the mapping's Config or error."""
+    """Overrides written as YAML by the project (`write_yaml`) load as the mapping's Config,
+    or its error."""
     mapping = {}
     for (section, name), value in overrides.items():
         plain = value.item() if isinstance(value, np.generic) else value
         mapping.setdefault(section, {})[name] = plain
     path = tmp_path_factory.mktemp("yaml") / "c.yaml"
-    path.write_text(yaml.safe_dump(mapping))
+    io.write_yaml(path, mapping)
     try:
         expected = load_config(mapping)
     except ConfigError as exc:
