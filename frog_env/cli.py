@@ -597,6 +597,26 @@ def _error(message: str) -> int:
     return EXIT_USAGE
 
 
+def _stopped(exc: BaseException) -> int:
+    """The one line and exit code of a Ctrl-C (130) or a SIGTERM (143)."""
+    if isinstance(exc, KeyboardInterrupt):
+        print("frogswim: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print("frogswim: terminated", file=sys.stderr)
+    return EXIT_TERMINATED
+
+
+def _signal_behind(exc: BaseException | None) -> BaseException | None:
+    """The KeyboardInterrupt or Terminated that `exc` was raised from, if any (pybind11
+    modules, such as matplotlib's contourpy, turn one raised during their import into an
+    ImportError)."""
+    while exc is not None:
+        if isinstance(exc, (KeyboardInterrupt, Terminated)):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
@@ -608,16 +628,17 @@ def main(argv: list[str] | None = None) -> int:
                 f"frogswim {args.command} needs the {extra} extra: pip install 'frog_env[{extra}]'"
             )
         args.func(args)
-    except KeyboardInterrupt:
-        print("frogswim: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Terminated:
-        print("frogswim: terminated", file=sys.stderr)
-        return EXIT_TERMINATED
+    except (KeyboardInterrupt, Terminated) as exc:
+        return _stopped(exc)
     except ModuleNotFoundError as exc:
         extra = extra_of((exc.name or "").partition(".")[0])
         hint = f"pip install 'frog_env[{extra}]'" if extra else "install it"
         return _error(f"{exc.name} is not installed ({hint})")
+    except ImportError as exc:  # a signal during a C extension's import comes wrapped in one
+        signal_exc = _signal_behind(exc)
+        if signal_exc is None:
+            raise
+        return _stopped(signal_exc)
     except (UsageError, ConfigError, ValueError) as exc:
         return _error(str(exc))
     except OSError as exc:
