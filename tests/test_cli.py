@@ -224,3 +224,24 @@ def test_installed_wheel_ships_and_finds_its_configs(tmp_path):
     assert listed == sorted(p.stem for p in (ROOT / "frog_env" / "configs").glob("*.yaml"))
     shipped = (ROOT / "frog_env" / "configs" / "ppo_peak_velocity.yaml").read_text()
     assert frogswim("configs", "ppo_peak_velocity") == shipped
+
+
+def test_a_signal_during_an_extension_import_still_exits_as_the_signal(monkeypatch, capsys):
+    """pybind11 modules (matplotlib's contourpy) turn a SIGTERM's or Ctrl-C's exception raised
+    during their import into `ImportError('initialization failed')`; frogswim still reports
+    the signal, in one line, with its exit code."""
+    from frog_env import cli
+
+    for signal_exc, code, line in (
+        (cli.Terminated(), 143, "frogswim: terminated\n"),
+        (KeyboardInterrupt(), 130, "frogswim: interrupted\n"),
+    ):
+
+        def importing_an_extension(args, signal_exc=signal_exc):
+            raise ImportError("initialization failed") from signal_exc
+
+        monkeypatch.setattr(cli, "cmd_configs", importing_an_extension)
+        assert main(["configs"]) == code
+        assert capsys.readouterr().err == line
+    monkeypatch.setattr(cli, "cmd_configs", lambda args: __import__("no_such_module_at_all"))
+    assert main(["configs"]) == 2  # a missing module is still reported as one
