@@ -9,8 +9,10 @@ Each time is the wall time of a fresh subprocess, from its start to the end of i
 - 8 AsyncVectorEnv workers, cold: at most 1.2x one cold process (one compiles, the others
   wait for it and load its result: frog_env.jit's compile lock).
 Where the ahead-of-time kernels are in use (frog_env.precompiled, built by `pip install`),
-nothing is compiled before the first step, warm or cold; then 8 workers cost 8 interpreters
-starting on the same cores, and 8 Swimmer-v5 workers are measured for scale.
+nothing is compiled before the first step, warm or cold. Then what 8 workers add to one
+process is AsyncVectorEnv's own start (8 forked workers and their pipes), which 8 Swimmer-v5
+workers pay as well: both are measured, and 8 cold workers against 8 warm ones show that a
+cold cache adds no compile.
 """
 
 from __future__ import annotations
@@ -86,11 +88,18 @@ def main() -> None:
             ),
             cold_many,
         )
-        swimmer_async = seconds(
-            ASYNC_FIRST_STEP.format(imports="", env_id="Swimmer-v5", workers=args.workers)
+        swimmer_async = median_seconds(
+            ASYNC_FIRST_STEP.format(imports="", env_id="Swimmer-v5", workers=args.workers),
+            args.repeats,
         )
         seconds(frog)  # the default cache, warm for the warm runs
         warm = median_seconds(frog, args.repeats)
+        warm_async = median_seconds(
+            ASYNC_FIRST_STEP.format(
+                imports="import frog_env", env_id="FrogSwim-v0", workers=args.workers
+            ),
+            args.repeats,
+        )
         reference = median_seconds(swimmer, args.repeats)
         import_only = median_seconds(IMPORT_ONLY, args.repeats)
         import_numba = median_seconds(IMPORT_NUMBA, args.repeats)
@@ -115,8 +124,14 @@ def main() -> None:
             f"{cold_async / cold:.2f}x one cold process (goal <= 1.2x)",
         ),
         (
+            f"{args.workers} async workers, first step, warm",
+            warm_async,
+            f"cold ones take {cold_async / warm_async:.2f}x",
+        ),
+        (
             f"{args.workers} async Swimmer-v5 workers, first step",
             swimmer_async,
+            f"{swimmer_async / reference:.2f}x one Swimmer-v5 process; "
             f"FrogSwim's cold ones take {cold_async / swimmer_async:.2f}x",
         ),
     ]

@@ -14,13 +14,12 @@ time series (N_CHANNELS, steps + 1, n); `frog_env.model` reshapes to the caller'
 
 import types
 
-import numba
 import numpy as np
 
 from . import precompiled, work
 from .builds import hydrodynamics, kinematics
 from .dynamics import Parameters, foot_state, forces
-from .jit import njit
+from .jit import njit, prange
 from .layout import N_CHANNELS, N_SUMMARY
 from .leg import LegParameters
 from .peaks import force_extremes, quintic_peak, sampled_peaks
@@ -291,7 +290,7 @@ def _integrate_strokes(
     # tanh(u) on the half-step grid, shared by every stroke.
     tanh_u = np.tanh(kinematics.stroke_clock(0.5 * h * np.arange(2 * steps + 1), p.duration))
     bounds = np.linspace(0, n, chunks + 1).astype(np.int64)
-    for c in numba.prange(chunks):
+    for c in prange(chunks):
         _integrate_chunk(
             bounds[c],
             bounds[c + 1],
@@ -333,6 +332,8 @@ def integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_seri
     the first stroke with a non-finite result (or -1); `p_values`, `lp_values`: `Parameters`
     and `LegParameters` as plain tuples."""
     if trans.shape[0] >= PARALLEL_MIN_STROKES:
+        import numba  # here, not at the top: a process the precompiled kernels serve needs none
+
         return _integrate_parallel(
             trans,
             rot,

@@ -1,34 +1,17 @@
-"""numba's `njit`, with an on-disk cache keyed by every module frog_env compiles from.
+"""`njit`: numba's, with frog_env's options and cache (frog_env.numba_cache), made on first use.
 
-numba keys a function's cache on the source of its own file only, so a cached kernel keeps
-stale code of an equation edited in another module (numba issue #1833: the kernel compiles
-the equations of several modules, and the env's bookkeeping compiles the glide). Here the
-cache of every function is keyed by one digest of all of `frog_env.sources.COMPILED_MODULES`:
-an edit to any of them recompiles everything once, and never runs stale code.
-
-Where the cache lives: `$NUMBA_CACHE_DIR/frog_env-<digest>` if that variable is set, else
-numba's user-wide cache folder (`~/.cache/numba/frog_env-<digest>` on Linux). Nothing is
-written into the package's folder, so a read-only install works and `pip uninstall` leaves
-nothing behind; installs with the same sources share one cache. If the folder cannot be
-written, every process compiles in memory, with one warning.
-
-The first compile of a kernel is serialised across processes by a lock file in that folder:
-N processes starting on a cold cache compile once, and the others load the result.
+Importing numba takes about half a second. Where the ahead-of-time kernels serve a process
+(frog_env.precompiled: a single env, batches of a few strokes), it never needs numba. So
+until a compiled function is first called, `njit` hands out `LazyDispatcher` stand-ins, and
+`prange` is one too. That first call makes every dispatcher (`make_all`) and puts each in the
+place of its stand-in: in the package's modules, and in every namespace compiled code reads
+names from (the compiled functions' globals, `frog_env.builds`' clones among them), so that
+numba compiles against its own objects only. Under NUMBA_DISABLE_JIT, numba is imported at
+once and `njit` returns the plain function.
 """
 
 import os
-import tempfile
-import warnings
-from pathlib import Path
-
-import numba
-from filelock import FileLock
-from numba.core import caching
-from numba.core.compiler_lock import global_compiler_lock
-from numba.core.registry import CPUDispatcher
-from numba.misc.appdirs import AppDirs
-
-from .sources import sources_digest
+import sys
 
 # No fastmath flags: FMA contraction and reciprocal division would change the last bits
 # differently in the kernel's vectorized loop over strokes and in its scalar one, and a stroke
@@ -36,120 +19,111 @@ from .sources import sources_digest
 OPTIONS = dict(nogil=True, error_model="numpy")
 
 
-def cache_dir() -> Path:
-    """The folder of the compiled code of these sources (it may not exist yet)."""
-    root = numba.config.CACHE_DIR or AppDirs(appname="numba", appauthor=False).user_cache_dir
-    return Path(root) / f"frog_env-{_DIGEST[:16]}"
+def disabled() -> bool:
+    """Whether numba's JIT is off (NUMBA_DISABLE_JIT), read without importing numba unless
+    the variable is set."""
+    if "NUMBA_DISABLE_JIT" not in os.environ:
+        return False
+    import numba
+
+    return bool(numba.config.DISABLE_JIT)
 
 
-def _writable_cache_dir() -> Path | None:
-    """`cache_dir()`, created, or None (with a warning) if it cannot be written."""
-    path = cache_dir()
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=path).close()
-    except OSError as exc:
-        warnings.warn(
-            f"frog_env: cannot write the numba cache folder {path} ({exc.strerror}); "
-            "compiling in memory, in every process. Set NUMBA_CACHE_DIR to a writable "
-            "folder to compile once.",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-        return None
-    return path
+class LazyDispatcher:
+    """A compiled function before numba is imported: calls and attributes (`signatures`,
+    `stats`, `inspect_asm`, ...) go to its dispatcher, made by `make_all` on first use."""
+
+    __slots__ = ("py_func", "options", "dispatcher")
+
+    def __init__(self, py_func, options: dict):
+        self.py_func, self.options, self.dispatcher = py_func, options, None
+
+    def __call__(self, *args, **kwargs):
+        if self.dispatcher is None:
+            make_all()
+        return self.dispatcher(*args, **kwargs)
+
+    def __getattr__(self, name):
+        if name.startswith("__"):  # introspection (copy, inspect) must not import numba
+            raise AttributeError(name)
+        if self.dispatcher is None:
+            make_all()
+        return getattr(self.dispatcher, name)
+
+    def __repr__(self):
+        return f"<frog_env.jit.LazyDispatcher {self.py_func.__qualname__}>"
 
 
-class _Locator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
-    """Every function in `_CACHE_DIR`, its source stamp the digest of all sources."""
+class _LazyNumbaName:
+    """A name of numba's (`prange`) for compiled code, put in place by `make_all`."""
 
-    def __init__(self, py_func, py_file):
-        self._py_file, self._lineno = py_file, py_func.__code__.co_firstlineno
+    __slots__ = ("name",)
 
-    def get_cache_path(self):
-        return str(_CACHE_DIR)
-
-    def get_source_stamp(self):
-        return _DIGEST
-
-    @classmethod
-    def from_function(cls, py_func, py_file):
-        return cls(py_func, py_file)  # the folder is checked once, by `_writable_cache_dir`
+    def __init__(self, name: str):
+        self.name = name
 
 
-class _CacheImpl(caching.CompileResultCacheImpl):
-    _locator_classes = [_Locator]
+_WAITING: list[LazyDispatcher] = []
+_MADE = disabled()
 
 
-class _FunctionCache(caching.FunctionCache):
-    """numba's cache; a miss takes the compile lock (held until the outermost compile ends,
-    see `_serialised`) and looks again, since another process may have just compiled it."""
+def make_all() -> None:
+    """Import numba, make the dispatcher of every stand-in, and put the dispatchers (and
+    numba's names) in the stand-ins' places (see the module doc)."""
+    global _MADE
+    if _MADE:
+        return
+    import numba
 
-    _impl_class = _CacheImpl
+    from .numba_cache import make_dispatcher
 
-    def load_overload(self, sig, target_context):
-        cres = super().load_overload(sig, target_context)
-        if cres is None and not _COMPILE_LOCK.is_locked:
-            _COMPILE_LOCK.acquire()
-            cres = super().load_overload(sig, target_context)
-        return cres
-
-
-def _serialised(dispatcher):
-    """`dispatcher.compile` releasing the compile lock its cache misses take, once the
-    outermost compile (the one that compiles the callees too) returns or fails. numba's own
-    compiler lock is taken first, so that threads of one process take the two in one order."""
-    compile_one = dispatcher.compile
-
-    def compile(sig):
-        with global_compiler_lock:
-            outermost = not _COMPILE_LOCK.is_locked
-            try:
-                return compile_one(sig)
-            finally:
-                if outermost and _COMPILE_LOCK.is_locked:
-                    _COMPILE_LOCK.release()
-
-    dispatcher.compile = compile
-    return dispatcher
-
-
-_DIGEST = sources_digest()
-_CACHE_DIR = _writable_cache_dir()
-_COMPILE_LOCK = None
-
-
-def _new_compile_lock() -> None:
-    global _COMPILE_LOCK
-    _COMPILE_LOCK = FileLock(_CACHE_DIR / "compile.lock", thread_local=False)
-
-
-if _CACHE_DIR is not None:
-    _new_compile_lock()
-    if hasattr(os, "register_at_fork"):  # a lock object must not cross a fork (filelock)
-        os.register_at_fork(after_in_child=_new_compile_lock)
+    for stand_in in _WAITING:
+        stand_in.dispatcher = make_dispatcher(stand_in.py_func, stand_in.options)
+    namespaces = [
+        vars(module)
+        for name, module in list(sys.modules.items())
+        if name.startswith(f"{__package__}.") and module is not None
+    ]
+    namespaces += [stand_in.py_func.__globals__ for stand_in in _WAITING]
+    for namespace in namespaces:
+        for name, value in list(namespace.items()):
+            if isinstance(value, LazyDispatcher):
+                namespace[name] = value.dispatcher
+            elif isinstance(value, _LazyNumbaName):
+                namespace[name] = getattr(numba, value.name)
+    _WAITING.clear()
+    _MADE = True
 
 
 def njit(func=None, **options):
-    """`numba.njit` with `OPTIONS`, cached in `cache_dir()` (in memory if it is not
-    writable); usable bare (`@njit`) or with options (`@njit(inline="always")`)."""
+    """`numba.njit` with `OPTIONS` and the on-disk cache, made on first use; usable bare
+    (`@njit`) or with options (`@njit(inline="always")`)."""
 
     def decorate(f):
-        dispatcher = numba.njit(**{**OPTIONS, **options})(f)
-        if numba.config.DISABLE_JIT:  # numba returns the plain function
-            return dispatcher
-        if _CACHE_DIR is not None:
-            dispatcher._cache = _FunctionCache(dispatcher.py_func)  # what cache=True would set
-            _serialised(dispatcher)
-        return dispatcher
+        merged = {**OPTIONS, **options}
+        if _MADE:
+            from .numba_cache import make_dispatcher
+
+            return make_dispatcher(f, merged)
+        stand_in = LazyDispatcher(f, merged)
+        _WAITING.append(stand_in)
+        return stand_in
 
     return decorate if func is None else decorate(func)
 
 
+if _MADE:
+    from numba import prange
+else:
+    prange = _LazyNumbaName("prange")
+
+
 def compile_counts() -> tuple[int, int]:
     """(compiled, loaded from the cache) signatures, over every function of the package's
-    imported modules."""
-    import sys
+    imported modules ((0, 0) while numba is not imported)."""
+    if not _MADE:
+        return 0, 0
+    from numba.core.registry import CPUDispatcher
 
     compiled = loaded = 0
     for name, module in list(sys.modules.items()):
@@ -161,6 +135,15 @@ def compile_counts() -> tuple[int, int]:
     return compiled, loaded
 
 
-def cache_in_use() -> Path | None:
+def cache_dir():
+    """The folder of the compiled code of these sources (it may not exist yet)."""
+    from .numba_cache import cache_dir
+
+    return cache_dir()
+
+
+def cache_in_use():
     """The cache folder compiled code goes to, or None where it compiles in memory."""
-    return _CACHE_DIR
+    from .numba_cache import cache_in_use
+
+    return cache_in_use()

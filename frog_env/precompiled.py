@@ -17,8 +17,7 @@ from __future__ import annotations
 
 from importlib import import_module
 
-import numba
-
+from . import jit
 from .sources import sources_digest
 
 # name -> (module, its numba function): what a first env step and `simulate` of fewer than
@@ -76,6 +75,7 @@ def extension():
     """The setuptools Extension that compiles ENTRY_POINTS into `frog_env._precompiled`."""
     from numba.pycc import CC
 
+    jit.make_all()  # the kernel's globals, numba's dispatchers
     cc = CC("_precompiled", source_module=__name__)
     signatures = _signatures()
     for name, (module, function) in ENTRY_POINTS.items():
@@ -87,7 +87,7 @@ def extension():
 
 def _load():
     """`frog_env._precompiled` if it is built from these sources and the JIT is on."""
-    if numba.config.DISABLE_JIT:
+    if jit.disabled():
         return None
     try:
         from . import _precompiled

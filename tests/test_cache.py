@@ -69,9 +69,9 @@ def test_without_a_writable_cache_it_compiles_in_memory_with_one_warning(tmp_pat
     for path in [copy, *copy.rglob("*")]:
         path.chmod(path.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
     try:
-        code = (
-            "import frog_env; res = frog_env.load_model().simulate(0.8, 60.0, 0.2); "
-            "print(frog_env.__file__); print(repr(float(res.peak_velocity)))"
+        code = (  # a batch of 64 strokes: the threaded kernel, compiled (frog_env.precompiled)
+            "import frog_env; res = frog_env.load_model().simulate([0.8] * 64, 60.0, 0.2); "
+            "print(frog_env.__file__); print(repr(float(res.peak_velocity[-1])))"
         )
         # A cache folder inside a file cannot be created, even by root.
         out = _python(
@@ -148,17 +148,19 @@ def test_after_warmup_the_public_calls_compile_nothing():
 
 def test_a_fresh_install_steps_the_env_without_compiling(tmp_path):
     """With an empty cache, a single env's make, reset and steps, and a small `simulate`,
-    run the ahead-of-time kernels: nothing is compiled, nothing written to the cache."""
+    run the ahead-of-time kernels: numba is not even imported, nothing is compiled, nothing
+    written to the cache."""
     code = (
-        "import gymnasium as gym, frog_env, frog_env.jit as jit\n"
+        "import sys, gymnasium as gym, frog_env, frog_env.jit as jit\n"
         "e = gym.make('FrogSwim-v0', reward='efficiency', strokes=3, glide_duration=0.1)\n"
         "e.reset(seed=1)\n"
         "for _ in range(3): e.step(e.action_space.sample())\n"
         "frog_env.load_model().simulate([0.3, 0.6], 20.0)\n"
+        "print('numba' in sys.modules)\n"
         "print(*jit.compile_counts())"
     )
     cache = tmp_path / "cache"
     out = _python(code, env={"NUMBA_CACHE_DIR": str(cache)})
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["0", "0"]
+    assert out.stdout.split() == ["False", "0", "0"]
     assert not any(p.suffix in (".nbi", ".nbc") for p in cache.rglob("*"))

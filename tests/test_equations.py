@@ -157,7 +157,11 @@ MUTATIONS = {
 
 # numba off: the copies' decorators return the plain functions.
 IDENTITY_JIT = """
-COMPILED_MODULES = ()
+prange = range
+
+
+def disabled():
+    return True
 
 
 def njit(func=None, **options):

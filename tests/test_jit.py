@@ -12,7 +12,7 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 import frog_env
-from frog_env import jit, sources
+from frog_env import jit, numba_cache, sources
 
 FORCES_AT_REST = """
 import frog_env
@@ -67,6 +67,7 @@ def test_every_compiled_function_is_cached_through_frog_env_jit():
     `COMPILED_MODULES` (whose digest keys the cache)."""
     from frog_env import builds
 
+    jit.make_all()  # the stand-ins of functions not called yet, replaced by dispatchers
     namespaces = [
         vars(importlib.import_module(f"frog_env.{info.name}"))
         for info in pkgutil.iter_modules(frog_env.__path__)
@@ -77,7 +78,7 @@ def test_every_compiled_function_is_cached_through_frog_env_jit():
         for value in namespace.values():
             if isinstance(value, CPUDispatcher):
                 found += 1
-                assert isinstance(value._cache, jit._FunctionCache), value
+                assert isinstance(value._cache, numba_cache.FunctionCache), value
                 source = Path(value.py_func.__code__.co_filename).stem
                 assert source in sources.COMPILED_MODULES, value
     assert found > 20
