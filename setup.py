@@ -16,23 +16,32 @@ sys.modules["frog_env"] = package
 
 from frog_env import precompiled  # noqa: E402
 
-kernels = precompiled.extension()  # also gives build_ext numba.pycc's compile step
-# numba's C helpers (absolute paths into the installed numba) are given to the build only:
-# they are not the package's sources, and an sdist must not list them.
-numba_sources, kernels.sources, kernels.depends = kernels.sources, [], []
+
+def _skipped(exc: Exception) -> None:
+    print(
+        f"warning: frog_env's ahead-of-time kernels are not built ({exc}); numba compiles "
+        "the same code on first use instead",
+        file=sys.stderr,
+    )
 
 
-class BuildExtensions(build_ext.build_ext):
-    def build_extension(self, ext):
-        ext.sources = numba_sources
-        try:
-            super().build_extension(ext)
-        except Exception as exc:  # numba's errors are not distutils', which `optional` skips
-            print(
-                f"warning: frog_env's ahead-of-time kernels were not built ({exc}); numba "
-                "compiles them on first use instead",
-                file=sys.stderr,
-            )
+try:  # numba.pycc may be missing (it is pending deprecation), or the JIT disabled
+    kernels = precompiled.extension()  # also gives build_ext numba.pycc's compile step
+except Exception as exc:
+    _skipped(exc)
+    setup()
+else:
+    # numba's C helpers (absolute paths into the installed numba) are given to the build
+    # only: they are not the package's sources, and an sdist must not list them.
+    numba_sources, kernels.sources, kernels.depends = kernels.sources, [], []
+    kernels.optional = True  # a failed C build (no compiler) is skipped, editable or not
 
+    class BuildExtensions(build_ext.build_ext):
+        def build_extension(self, ext):
+            ext.sources = numba_sources
+            try:
+                super().build_extension(ext)
+            except Exception as exc:  # numba's errors, which `optional` does not cover
+                _skipped(exc)
 
-setup(ext_modules=[kernels], cmdclass={"build_ext": BuildExtensions})
+    setup(ext_modules=[kernels], cmdclass={"build_ext": BuildExtensions})

@@ -12,6 +12,7 @@ once and `njit` returns the plain function.
 
 import os
 import sys
+import threading
 
 # No fastmath flags: FMA contraction and reciprocal division would change the last bits
 # differently in the kernel's vectorized loop over strokes and in its scalar one, and a stroke
@@ -39,16 +40,15 @@ class LazyDispatcher:
         self.py_func, self.options, self.dispatcher = py_func, options, None
 
     def __call__(self, *args, **kwargs):
-        if self.dispatcher is None:
-            make_all()
-        return self.dispatcher(*args, **kwargs)
+        return _made(self)(*args, **kwargs)
 
     def __getattr__(self, name):
         if name.startswith("__"):  # introspection (copy, inspect) must not import numba
             raise AttributeError(name)
-        if self.dispatcher is None:
-            make_all()
-        return getattr(self.dispatcher, name)
+        return getattr(_made(self), name)
+
+    def __reduce__(self):  # pickled and copied as numba's dispatcher
+        return _made(self).__reduce__()
 
     def __repr__(self):
         return f"<frog_env.jit.LazyDispatcher {self.py_func.__qualname__}>"
@@ -65,14 +65,28 @@ class _LazyNumbaName:
 
 _WAITING: list[LazyDispatcher] = []
 _MADE = disabled()
+_MAKING = threading.RLock()  # one thread makes the dispatchers; njit waits for it
+
+
+def _made(stand_in: LazyDispatcher):
+    """The dispatcher of `stand_in`, made with every other one if it is not yet."""
+    if stand_in.dispatcher is None:
+        make_all()
+    return stand_in.dispatcher
 
 
 def make_all() -> None:
     """Import numba, make the dispatcher of every stand-in, and put the dispatchers (and
     numba's names) in the stand-ins' places (see the module doc)."""
     global _MADE
-    if _MADE:
-        return
+    with _MAKING:
+        if _MADE:
+            return
+        _make_all()
+        _MADE = True
+
+
+def _make_all() -> None:
     import numba
 
     from .numba_cache import make_dispatcher
@@ -92,7 +106,6 @@ def make_all() -> None:
             elif isinstance(value, _LazyNumbaName):
                 namespace[name] = getattr(numba, value.name)
     _WAITING.clear()
-    _MADE = True
 
 
 def njit(func=None, **options):
@@ -101,13 +114,14 @@ def njit(func=None, **options):
 
     def decorate(f):
         merged = {**OPTIONS, **options}
-        if _MADE:
-            from .numba_cache import make_dispatcher
+        with _MAKING:
+            if not _MADE:
+                stand_in = LazyDispatcher(f, merged)
+                _WAITING.append(stand_in)
+                return stand_in
+        from .numba_cache import make_dispatcher
 
-            return make_dispatcher(f, merged)
-        stand_in = LazyDispatcher(f, merged)
-        _WAITING.append(stand_in)
-        return stand_in
+        return make_dispatcher(f, merged)
 
     return decorate if func is None else decorate(func)
 

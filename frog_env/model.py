@@ -178,8 +178,11 @@ class FrogModel:
         float64 arrays of one length, finite, |phase| <= 1, inside `operating_range()`.
         The inputs are neither checked nor reshaped (the leg's reach with ``work=True`` and
         the results' finiteness still are), and no time series are kept; the result's batch
-        shape is (n,). Read its columns with `StrokeResult.columns()`."""
-        return self._simulate_inputs(np.stack((trans, rot, phase, v0)), trans.shape, False, work)
+        shape is (n,). Read its columns with `StrokeResult.columns()`. Other real dtypes
+        and strided views are taken as float64 copies (the compiled kernel reads C-contiguous
+        float64 only)."""
+        inputs = np.stack((trans, rot, phase, v0)).astype(np.float64, copy=False)
+        return self._simulate_inputs(inputs, trans.shape, False, work)
 
     def _simulate_inputs(
         self, inputs: np.ndarray, shape: tuple, series: bool, work: bool

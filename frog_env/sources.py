@@ -6,9 +6,12 @@ import functools
 import hashlib
 from pathlib import Path
 
-# The modules whose functions numba compiles, or whose constants compiled code freezes;
-# tests/test_jit.py checks that every compiled function comes from one.
+# The modules whose functions numba compiles, whose constants compiled code freezes, or
+# which decide how it is compiled (jit's options, model's compiled glide, precompiled's
+# signatures); tests/test_jit.py checks that every compiled function comes from one.
 COMPILED_MODULES = (
+    "jit",
+    "precompiled",
     "kinematics",
     "hydrodynamics",
     "leg",
@@ -22,6 +25,7 @@ COMPILED_MODULES = (
     "integrator",
     "objectives",
     "swim_rules",
+    "model",
 )
 
 

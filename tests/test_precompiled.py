@@ -78,3 +78,49 @@ def test_first_observations():
     aot_build, jit_build = _builds("first_observations")
     speeds = np.random.default_rng(10).uniform(-20.0, 20.0, 50)
     _assert_same_bits(aot_build(speeds), jit_build(speeds))
+
+
+def test_simulate_batch_takes_other_dtypes_and_views_as_float64(model):
+    """The kernel reads C-contiguous float64 (the ahead-of-time build without checking):
+    `simulate_batch` copies other inputs to it, so they mean what their values say."""
+    rng = np.random.default_rng(11)
+    strokes = np.stack(
+        [rng.uniform(0.2, 1.0, 6), rng.uniform(10.0, 80.0, 6), np.zeros(6), np.zeros(6)]
+    )
+    expected = model.simulate_batch(*strokes).columns()["peak_velocity"]
+    as_float32 = strokes.astype(np.float32).astype(np.float64)
+    for given, wanted in (
+        (strokes.astype(np.float32), model.simulate_batch(*as_float32)),
+        (np.repeat(strokes, 2, axis=1)[:, ::2], None),  # strided views of the same strokes
+    ):
+        got = model.simulate_batch(*given).columns()["peak_velocity"]
+        want = expected if wanted is None else wanted.columns()["peak_velocity"]
+        np.testing.assert_array_equal(got, want)
+    integers = np.stack([np.ones(3, int), np.full(3, 50), np.zeros(3, int), np.zeros(3, int)])
+    np.testing.assert_array_equal(
+        model.simulate_batch(*integers).columns()["peak_velocity"],
+        model.simulate_batch(*integers.astype(float)).columns()["peak_velocity"],
+    )
+
+
+STAND_INS = """
+import copy, pickle
+import numpy as np
+from frog_env import jit, swim_rules
+assert isinstance(swim_rules.first_observations, jit.LazyDispatcher)
+speeds = np.array([0.5, 20.0])
+for clone in (copy.deepcopy(swim_rules.first_observations),
+              pickle.loads(pickle.dumps(swim_rules.first_observations))):
+    print(clone(speeds).tolist())
+"""
+
+
+def test_a_compiled_function_before_numba_is_imported_copies_and_pickles():
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", STAND_INS], capture_output=True, text=True, check=True
+    ).stdout.split("\n")
+    row = str(swim_rules.first_observations(np.array([0.5, 20.0])).tolist())
+    assert out[:2] == [row, row]
