@@ -29,6 +29,7 @@ from .summaries import (
     SAMPLE,
     WORK_CHANNEL_ROWS,
     WORK_COLUMNS,
+    Sample,
     body_point_samples,
     first_non_finite,
     write_series,
@@ -44,9 +45,18 @@ def _rk4_sum(a, b, c, d):
 
 
 @njit(inline="always")
+def _sample(v, f):
+    """The `Sample` kept at body velocity v with the forces `f` there."""
+    thrust, drag, added_mass, _, _ = hydrodynamics.thrust_parts(
+        f.drag_translational, f.drag_rotational, f.added_mass_translational, f.added_mass_rotational
+    )
+    return Sample(v, f.acceleration, thrust, drag, added_mass)
+
+
+@njit(inline="always")
 def _rk4_step(v, s0, s1, s2, h, p):
     """One classical RK4 step from body velocity v, given the foot's state at the step's
-    start, middle and end. Returns (next v, `Forces` at the start, distance covered,
+    start, middle and end. Returns (next v, the `Sample` at the start, distance covered,
     impulses of the five force components), the last two by the same RK4 weights."""
     f1 = forces(v, s0, p)
     v2 = v + 0.5 * h * f1.acceleration
@@ -83,26 +93,28 @@ def _rk4_step(v, s0, s1, s2, h, p):
         w * _rk4_sum(f1.body_drag, f2.body_drag, f3.body_drag, f4.body_drag),
     )
     v_next = v + w * _rk4_sum(f1.acceleration, f2.acceleration, f3.acceleration, f4.acceleration)
-    return v_next, f1, w * _rk4_sum(v, v2, v3, v4), impulses
+    return v_next, _sample(v, f1), w * _rk4_sum(v, v2, v3, v4), impulses
+
+
+# The inlined functions below that take arrays only store into them: numba increfs the arrays
+# an inlined function takes and decrefs them after it, and LLVM vectorizes the loop over strokes
+# only if those calls are gone, which they are only if no call comes between the two
+# (docs/numerics.md §3).
+@njit(inline="always")
+def _store_sample(samples, k, j, sample):
+    """Stroke j's sample k."""
+    samples[SAMPLE.velocity, k, j] = sample.velocity
+    samples[SAMPLE.acceleration, k, j] = sample.acceleration
+    samples[SAMPLE.thrust, k, j] = sample.thrust
+    samples[SAMPLE.drag, k, j], samples[SAMPLE.added_mass, k, j] = sample.drag, sample.added_mass
 
 
 @njit(inline="always")
-def _store_sample(samples, k, j, v, f):
-    """Stroke j's sample k: velocity, and the forces `f` there."""
-    thrust, drag, added_mass, _, _ = hydrodynamics.thrust_parts(
-        f.drag_translational, f.drag_rotational, f.added_mass_translational, f.added_mass_rotational
-    )
-    samples[SAMPLE.velocity, k, j], samples[SAMPLE.acceleration, k, j] = v, f.acceleration
-    samples[SAMPLE.thrust, k, j] = thrust
-    samples[SAMPLE.drag, k, j], samples[SAMPLE.added_mass, k, j] = drag, added_mass
-
-
-@njit(inline="always")
-def _step(j, k, h, s_start, s_mid, s_end, v, p, samples, x, impulses):
-    """Stroke j's RK4 step k, the foot in states s_start, s_mid, s_end over the step: its
-    sample k, and its velocity, distance and impulses advanced."""
-    v_next, f1, dx, d_imp = _rk4_step(v[j], s_start, s_mid, s_end, h, p)
-    _store_sample(samples, k, j, v[j], f1)
+def _store_step(j, k, step, samples, v, x, impulses):
+    """Stroke j's RK4 step k (`_rk4_step`'s result): its sample k, and its velocity,
+    distance and impulses advanced."""
+    v_next, sample, dx, d_imp = step
+    _store_sample(samples, k, j, sample)
     x[j] += dx
     impulses[IMPULSE.drag_translational, j] += d_imp[0]
     impulses[IMPULSE.drag_rotational, j] += d_imp[1]
@@ -118,8 +130,9 @@ def _advance(
 ):
     """The RK4 steps of a chunk of strokes, samples 0..steps-1 written: the strokes in the
     inner loop (vectorized across them), or, for one stroke (an env step), a scalar loop of
-    the same `_step` that carries the foot's state from one step's end to the next's start
-    (in the vectorized loop, carrying it through memory costs more than recomputing it)."""
+    the same `_rk4_step` that carries the foot's state from one step's end to the next's
+    start (in the vectorized loop, carrying it through memory costs more than recomputing
+    it)."""
     m = v.shape[0]
     one = 0 if m == 1 else -1  # the single stroke's index, or none
     s_end = foot_state(
@@ -131,45 +144,33 @@ def _advance(
     )
     for k in range(steps):
         if k == steps // 2:
-            impulse_first_half[:] = hydrodynamics.thrust_parts(
-                impulses[IMPULSE.drag_translational],
-                impulses[IMPULSE.drag_rotational],
-                impulses[IMPULSE.added_mass_translational],
-                impulses[IMPULSE.added_mass_rotational],
-            )[0]
+            for j in range(m):
+                impulse_first_half[j] = hydrodynamics.thrust_parts(
+                    impulses[IMPULSE.drag_translational, j],
+                    impulses[IMPULSE.drag_rotational, j],
+                    impulses[IMPULSE.added_mass_translational, j],
+                    impulses[IMPULSE.added_mass_rotational, j],
+                )[0]
         tu0, tu1, tu2 = tanh_u[2 * k], tanh_u[2 * k + 1], tanh_u[2 * k + 2]
         if m == 1:
+            tp, trans_j, rot_j = tanh_phi[0], trans[0], rot[0]
             s_start = s_end
-            s_end = foot_state(tu2, tanh_phi[0], trans[0], rot[0], p)
-            _step(
-                0,
-                k,
-                h,
-                s_start,
-                foot_state(tu1, tanh_phi[0], trans[0], rot[0], p),
-                s_end,
-                v,
-                p,
-                samples,
-                x,
-                impulses,
-            )
+            s_end = foot_state(tu2, tp, trans_j, rot_j, p)
+            s_mid = foot_state(tu1, tp, trans_j, rot_j, p)
+            step = _rk4_step(v[0], s_start, s_mid, s_end, h, p)
+            _store_step(0, k, step, samples, v, x, impulses)
             continue
         for j in range(m):
             tp, trans_j, rot_j = tanh_phi[j], trans[j], rot[j]
-            _step(
-                j,
-                k,
-                h,
+            step = _rk4_step(
+                v[j],
                 foot_state(tu0, tp, trans_j, rot_j, p),
                 foot_state(tu1, tp, trans_j, rot_j, p),
                 foot_state(tu2, tp, trans_j, rot_j, p),
-                v,
+                h,
                 p,
-                samples,
-                x,
-                impulses,
             )
+            _store_step(j, k, step, samples, v, x, impulses)
 
 
 @njit
@@ -201,13 +202,8 @@ def _integrate_chunk(
     x, impulses, impulse_first_half = np.zeros(m), np.zeros((5, m)), np.zeros(m)
     _advance(steps, h, tanh_u, tanh_phi, trans, rot, v, p, samples, x, impulses, impulse_first_half)
     for j in range(m):  # the last sample, at the end of the stroke
-        _store_sample(
-            samples,
-            steps,
-            j,
-            v[j],
-            forces(v[j], foot_state(tanh_u[2 * steps], tanh_phi[j], trans[j], rot[j], p), p),
-        )
+        s = foot_state(tanh_u[2 * steps], tanh_phi[j], trans[j], rot[j], p)
+        _store_sample(samples, steps, j, _sample(v[j], forces(v[j], s, p)))
     velocity, acceleration = samples[SAMPLE.velocity], samples[SAMPLE.acceleration]
     if keep_series:  # from the samples, recomputing the foot's state at each
         write_series(series, lo, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p)

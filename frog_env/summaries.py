@@ -17,16 +17,18 @@ from .layout import CHANNEL, CHANNELS, SUMMARIES, SUMMARY, WORK_CHANNELS, WORK_S
 from .peaks import sampled_extremum
 
 
-# What the integrator keeps of each stroke at every sample: samples[SAMPLE.thrust, k, j].
-class SampleIndex(NamedTuple):
-    velocity: int
-    acceleration: int
-    thrust: int
-    drag: int
-    added_mass: int
+# What the integrator keeps of each stroke at every sample (m/s, m/s^2, N: thrusts of both
+# feet), and where: samples[SAMPLE.thrust, k, j].
+class Sample(NamedTuple):
+    velocity: float
+    acceleration: float
+    thrust: float
+    drag: float
+    added_mass: float
 
 
-SAMPLE = SampleIndex(*range(5))
+SampleIndex = NamedTuple("SampleIndex", [(name, int) for name in Sample._fields])
+SAMPLE = SampleIndex(*range(len(Sample._fields)))
 # Impulses integrated alongside v: impulses[IMPULSE.body_drag, j].
 ImpulseIndex = NamedTuple(
     "ImpulseIndex",

@@ -98,3 +98,33 @@ def test_the_model_runs_uncompiled_and_agrees_with_its_compiled_build():
     res = frog_env.load_model().simulate(trans=[0.6, 1.1], rot=[40.0, 90.0], phase=[0.0, 0.2])
     compiled = [*res.peak_velocity, *res.glide_velocity, *res.efficiency]
     np.testing.assert_allclose([float(x) for x in out], compiled, rtol=1e-12)
+
+
+PACKED_DIVISIONS = """
+import numpy as np
+import frog_env
+from frog_env import integrator
+model = frog_env.load_model()
+p = integrator.Parameters(*model._kernel_params[0])
+n, steps = 8, model.steps
+tanh_u = np.tanh(np.linspace(-1.5, 1.5, 2 * steps + 1))
+strokes = np.full(n, 0.6), np.full(n, 40.0)
+integrator._advance(steps, p.duration / steps, tanh_u, np.zeros(n), *strokes, np.zeros(n), p,
+                    np.empty((5, steps + 1, n)), np.zeros(n), np.zeros((5, n)), np.zeros(n))
+print(sum(ir.count("fdiv <") for ir in integrator._advance.inspect_llvm().values()))
+"""
+
+
+def test_the_loop_over_strokes_compiles_to_vector_code(tmp_path):
+    """`integrator._advance` compiled on its own (an empty cache) divides vectors of doubles:
+    its loop over strokes is vectorized. The kernel's copy of it is not enough: a process
+    that compiles the kernel loads this build first, and every caller then runs it."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run(
+        [sys.executable, "-c", PACKED_DIVISIONS],
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    assert int(out) > 0
