@@ -34,16 +34,20 @@ def sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
     """Largest velocity of each stroke (columns of `velocity`, `acceleration`) and its time:
     the best sample, or a maximum between samples k-1 and k located on the cubic Hermite
     interpolant where dv/dt falls through zero (then peak_k = k, for `quintic_peak`; else
-    0). Strokes in the inner loop (vectorized)."""
+    0). Strokes in the inner loop, vectorized: every store is unconditional (a select)."""
     peak_v[:], peak_t[:] = velocity[0], 0.0
     for k in range(1, velocity.shape[0]):
         v0, a0, v1, a1 = velocity[k - 1], acceleration[k - 1], velocity[k], acceleration[k]
         for j in range(peak_v.shape[0]):
-            if v1[j] > peak_v[j]:
-                peak_v[j], peak_t[j], peak_k[j] = v1[j], k * h, 0
+            above = v1[j] > peak_v[j]
+            best_v = v1[j] if above else peak_v[j]
+            best_t = k * h if above else peak_t[j]
+            best_k = 0 if above else peak_k[j]
             between, offset = hermite_peak(v0[j], a0[j], v1[j], a1[j], h)
-            if between > peak_v[j]:
-                peak_v[j], peak_t[j], peak_k[j] = between, (k - 1) * h + offset, k
+            above = between > best_v
+            peak_v[j] = between if above else best_v
+            peak_t[j] = (k - 1) * h + offset if above else best_t
+            peak_k[j] = k if above else best_k
 
 
 @njit
@@ -90,27 +94,29 @@ def quintic_peak(velocity, acceleration, k, t_estimate, h):
 
 
 @njit
+def _largest_samples(y, sign, k_largest):
+    """Sample index of the largest sign * y of each stroke (column), the first of equals as
+    np.argmax, into `k_largest`; strokes in the inner loop, vectorized (selects only)."""
+    largest = sign * y[0]
+    k_largest[:] = 0
+    for k in range(1, y.shape[0]):
+        for j in range(y.shape[1]):
+            value = sign * y[k, j]
+            above = value > largest[j]
+            largest[j] = value if above else largest[j]
+            k_largest[j] = k if above else k_largest[j]
+
+
+@njit
 def force_extremes(thrust, drag, amass):
     """Sample indices (4, strokes) of each stroke's largest and smallest thrust and largest
-    drag and added-mass thrusts, the first of equals as np.argmax; strokes in the inner loop."""
-    m = thrust.shape[1]
-    k_extremes = np.zeros((4, m), dtype=np.int64)
-    thrust_max, thrust_min, drag_max, amass_max = (
-        thrust[0].copy(),
-        thrust[0].copy(),
-        drag[0].copy(),
-        amass[0].copy(),
-    )
-    for k in range(1, thrust.shape[0]):
-        for j in range(m):
-            if thrust[k, j] > thrust_max[j]:
-                thrust_max[j], k_extremes[0, j] = thrust[k, j], k
-            if thrust[k, j] < thrust_min[j]:
-                thrust_min[j], k_extremes[1, j] = thrust[k, j], k
-            if drag[k, j] > drag_max[j]:
-                drag_max[j], k_extremes[2, j] = drag[k, j], k
-            if amass[k, j] > amass_max[j]:
-                amass_max[j], k_extremes[3, j] = amass[k, j], k
+    drag and added-mass thrusts, the first of equals as np.argmax. One pass per extremum: a
+    loop that tracked all four would write too many arrays for LLVM to vectorize it."""
+    k_extremes = np.empty((4, thrust.shape[1]), dtype=np.int64)
+    _largest_samples(thrust, 1.0, k_extremes[0])
+    _largest_samples(thrust, -1.0, k_extremes[1])
+    _largest_samples(drag, 1.0, k_extremes[2])
+    _largest_samples(amass, 1.0, k_extremes[3])
     return k_extremes
 
 
