@@ -192,7 +192,7 @@ def _integrate_chunk(
 ):
     """RK4 over `steps` equal steps for strokes lo..hi-1 (see the module doc), on arrays
     local to the chunk; `series` (N_CHANNELS, steps + 1, n or 0) receives the time series
-    when kept."""
+    when kept. Returns the chunk's first stroke with a non-finite result, or -1."""
     h = p.duration / steps
     m = hi - lo
     trans, rot = trans_all[lo:hi].copy(), rot_all[lo:hi].copy()
@@ -235,7 +235,8 @@ def _integrate_chunk(
                 reported_v[:, j], reported_a[:, j], peak_k[j], peak_t[j], h
             )
         write_summary(
-            summary[i],
+            summary,
+            i,
             p.duration,
             h,
             peak_v[j],
@@ -271,6 +272,7 @@ def _integrate_chunk(
             if keep_series:
                 for row in WORK_CHANNEL_ROWS:
                     series[row, :, i] = np.nan
+    return first_non_finite(summary, series, lo, hi, with_work)  # in the thread, hot in cache
 
 
 def _integrate_strokes(
@@ -287,8 +289,9 @@ def _integrate_strokes(
     # tanh(u) on the half-step grid, shared by every stroke.
     tanh_u = np.tanh(kinematics.stroke_clock(0.5 * h * np.arange(2 * steps + 1), p.duration))
     bounds = np.linspace(0, n, chunks + 1).astype(np.int64)
+    non_finite = np.empty(chunks, dtype=np.int64)
     for c in numba.prange(chunks):
-        _integrate_chunk(
+        non_finite[c] = _integrate_chunk(
             bounds[c],
             bounds[c + 1],
             trans,
@@ -304,7 +307,8 @@ def _integrate_strokes(
             series,
             summary,
         )
-    return summary, series, first_non_finite(summary, series, with_work)
+    found = non_finite[non_finite >= 0]
+    return summary, series, found[0] if found.size else -1
 
 
 def _renamed(func, name):

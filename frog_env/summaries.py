@@ -111,7 +111,8 @@ def body_point_samples(
 
 @njit
 def write_summary(
-    out,
+    summary,
+    i,
     duration,
     h,
     peak_v,
@@ -125,54 +126,64 @@ def write_summary(
     impulses,
     impulse_first_half,
 ):
-    """Fill one stroke's row of summaries (all but work): `k_extremes` are the samples of
-    `force_extremes`, `impulses` the stroke's column of the IMPULSE rows."""
+    """Fill stroke i's row of `summary` (all but work): `k_extremes` are the samples of
+    `force_extremes`, `impulses` the stroke's column of the IMPULSE rows. Indexed, not
+    through a view of the row: a view counts a reference to `summary`, which every thread
+    writes."""
     k_max, k_min = k_extremes[0], k_extremes[1]
     dt_max, thrust_max = sampled_extremum(thrust, k_max, 1.0, h)
     dt_min, minus_thrust_min = sampled_extremum(thrust, k_min, -1.0, h)
-    out[SUMMARY.peak_velocity], out[SUMMARY.peak_velocity_time] = peak_v, peak_t
-    out[SUMMARY.glide_velocity] = glide_v
-    out[SUMMARY.deceleration_pct] = deceleration_pct(peak_v, glide_v)
-    out[SUMMARY.distance] = distance
-    out[SUMMARY.peak_thrust], out[SUMMARY.peak_thrust_time] = thrust_max, k_max * h + dt_max
-    out[SUMMARY.peak_thrust_time_frac] = out[SUMMARY.peak_thrust_time] / duration
-    out[SUMMARY.peak_negative_thrust] = max(minus_thrust_min, 0.0)
-    out[SUMMARY.peak_negative_thrust_time] = k_min * h + dt_min
-    out[SUMMARY.peak_negative_thrust_time_frac] = out[SUMMARY.peak_negative_thrust_time] / duration
-    out[SUMMARY.peak_drag_thrust] = sampled_extremum(drag, k_extremes[2], 1.0, h)[1]
-    out[SUMMARY.peak_added_mass_thrust] = sampled_extremum(amass, k_extremes[3], 1.0, h)[1]
+    summary[i, SUMMARY.peak_velocity], summary[i, SUMMARY.peak_velocity_time] = peak_v, peak_t
+    summary[i, SUMMARY.glide_velocity] = glide_v
+    summary[i, SUMMARY.deceleration_pct] = deceleration_pct(peak_v, glide_v)
+    summary[i, SUMMARY.distance] = distance
+    summary[i, SUMMARY.peak_thrust] = thrust_max
+    summary[i, SUMMARY.peak_thrust_time] = k_max * h + dt_max
+    summary[i, SUMMARY.peak_thrust_time_frac] = summary[i, SUMMARY.peak_thrust_time] / duration
+    summary[i, SUMMARY.peak_negative_thrust] = max(minus_thrust_min, 0.0)
+    summary[i, SUMMARY.peak_negative_thrust_time] = k_min * h + dt_min
+    summary[i, SUMMARY.peak_negative_thrust_time_frac] = (
+        summary[i, SUMMARY.peak_negative_thrust_time] / duration
+    )
+    summary[i, SUMMARY.peak_drag_thrust] = sampled_extremum(drag, k_extremes[2], 1.0, h)[1]
+    summary[i, SUMMARY.peak_added_mass_thrust] = sampled_extremum(amass, k_extremes[3], 1.0, h)[1]
     drag_t, drag_r = impulses[IMPULSE.drag_translational], impulses[IMPULSE.drag_rotational]
     amass_t = impulses[IMPULSE.added_mass_translational]
     amass_r = impulses[IMPULSE.added_mass_rotational]
     total, drag_sum, amass_sum, translational, rotational = hydrodynamics.thrust_parts(
         drag_t, drag_r, amass_t, amass_r
     )
-    out[SUMMARY.impulse_total] = total
-    out[SUMMARY.impulse_translational] = translational
-    out[SUMMARY.impulse_rotational] = rotational
-    out[SUMMARY.impulse_drag], out[SUMMARY.impulse_added_mass] = drag_sum, amass_sum
-    out[SUMMARY.impulse_drag_translational] = drag_t
-    out[SUMMARY.impulse_drag_rotational] = drag_r
-    out[SUMMARY.impulse_added_mass_translational] = amass_t
-    out[SUMMARY.impulse_added_mass_rotational] = amass_r
-    out[SUMMARY.impulse_body_drag] = impulses[IMPULSE.body_drag]
-    out[SUMMARY.impulse_first_half] = impulse_first_half
-    out[SUMMARY.impulse_second_half] = total - impulse_first_half
+    summary[i, SUMMARY.impulse_total] = total
+    summary[i, SUMMARY.impulse_translational] = translational
+    summary[i, SUMMARY.impulse_rotational] = rotational
+    summary[i, SUMMARY.impulse_drag], summary[i, SUMMARY.impulse_added_mass] = drag_sum, amass_sum
+    summary[i, SUMMARY.impulse_drag_translational] = drag_t
+    summary[i, SUMMARY.impulse_drag_rotational] = drag_r
+    summary[i, SUMMARY.impulse_added_mass_translational] = amass_t
+    summary[i, SUMMARY.impulse_added_mass_rotational] = amass_r
+    summary[i, SUMMARY.impulse_body_drag] = impulses[IMPULSE.body_drag]
+    summary[i, SUMMARY.impulse_first_half] = impulse_first_half
+    summary[i, SUMMARY.impulse_second_half] = total - impulse_first_half
 
 
 @njit
-def first_non_finite(summary, series, with_work):
-    """The first stroke with a non-finite summary or series value (the work columns and
-    channels, NaN without work, skipped then), or -1."""
+def first_non_finite(summary, series, lo, hi, with_work):
+    """The first of strokes lo..hi-1 with a non-finite summary or series value (the work
+    columns and channels, NaN without work, skipped then), or -1."""
     columns = ALL_COLUMNS if with_work else COLUMNS_WITHOUT_WORK
     rows = ALL_CHANNEL_ROWS if with_work else CHANNEL_ROWS_WITHOUT_WORK
-    for i in range(summary.shape[0]):
+    first = hi
+    for i in range(lo, hi):
+        finite = True
         for c in columns:
-            if not np.isfinite(summary[i, c]):
-                return i
-    for row in rows:
+            finite &= np.isfinite(summary[i, c])
+        if not finite:
+            first = i
+            break
+    for row in rows:  # the strokes before the first found so far (none without series)
         for k in range(series.shape[1]):
-            for i in range(series.shape[2]):
+            for i in range(lo, min(first, series.shape[2])):
                 if not np.isfinite(series[row, k, i]):
-                    return i
-    return -1
+                    first = i
+                    break
+    return first if first < hi else -1
