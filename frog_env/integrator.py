@@ -307,8 +307,10 @@ def _integrate_strokes(
             series,
             summary,
         )
-    found = non_finite[non_finite >= 0]
-    return summary, series, found[0] if found.size else -1
+    first = -1  # the first chunk's with one: the lowest-numbered stroke
+    for c in range(chunks):
+        first = non_finite[c] if first < 0 else first
+    return summary, series, first
 
 
 def _renamed(func, name):
