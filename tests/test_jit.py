@@ -25,16 +25,20 @@ print(model.simulate(1.0, 60.0, series=False).glide_velocity, precompiled.in_use
 """
 
 
-def _body_drag_glide_and_precompiled(package_root):
-    env = {**os.environ, "PYTHONPATH": str(package_root)}
-    out = subprocess.run(
-        [sys.executable, "-c", FORCES_AT_REST],
-        cwd=package_root,
-        env=env,
+def _python_output(code, *options, cwd=None, **env):
+    """What a fresh interpreter running `code` prints, with `env` added to its environment."""
+    return subprocess.run(
+        [sys.executable, *options, "-c", code],
+        cwd=cwd,
+        env={**os.environ, **env},
         check=True,
         capture_output=True,
         text=True,
-    ).stdout.split()
+    ).stdout
+
+
+def _body_drag_glide_and_precompiled(package_root):
+    out = _python_output(FORCES_AT_REST, cwd=package_root, PYTHONPATH=str(package_root)).split()
     assert Path(out[0]).is_relative_to(package_root)  # the copy, not the installed package
     return float(out[1]), float(out[2]), out[3] == "True"
 
@@ -95,14 +99,7 @@ def test_the_model_runs_uncompiled_and_agrees_with_its_compiled_build():
     """Under NUMBA_DISABLE_JIT (numba's way to debug compiled code in Python), the package
     imports and the interpreted source gives the compiled kernel's results, to rounding:
     numba's typing (integer division, casts, wraparound) changes nothing."""
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    out = subprocess.run(
-        [sys.executable, "-W", "ignore", "-c", UNCOMPILED_STROKES],
-        env=env,
-        check=True,
-        capture_output=True,
-        text=True,
-    ).stdout.split()
+    out = _python_output(UNCOMPILED_STROKES, "-W", "ignore", NUMBA_DISABLE_JIT="1").split()
     res = frog_env.load_model().simulate(trans=[0.6, 1.1], rot=[40.0, 90.0], phase=[0.0, 0.2])
     compiled = [*res.peak_velocity, *res.glide_velocity, *res.efficiency]
     np.testing.assert_allclose([float(x) for x in out], compiled, rtol=1e-12)
@@ -127,12 +124,4 @@ def test_the_loop_over_strokes_compiles_to_vector_code(tmp_path):
     """`integrator._advance` compiled on its own (an empty cache) divides vectors of doubles:
     its loop over strokes is vectorized. The kernel's copy of it is not enough: a process
     that compiles the kernel loads this build first, and every caller then runs it."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    out = subprocess.run(
-        [sys.executable, "-c", PACKED_DIVISIONS],
-        env=env,
-        check=True,
-        capture_output=True,
-        text=True,
-    ).stdout
-    assert int(out) > 0
+    assert int(_python_output(PACKED_DIVISIONS, NUMBA_CACHE_DIR=str(tmp_path))) > 0
