@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import numbers
 import re
@@ -317,9 +318,12 @@ def load_config(
     mapping)."""
     if isinstance(source, Config):
         return source
-    data = base.to_dict() if base is not None else dict(_read_yaml(default_config_path()))
-    if source is None or isinstance(source, Mapping):
-        return _validated(data if source is None else _merge(data, source))
+    base = base if base is not None else shipped_defaults()
+    if source is None:
+        return base
+    data = base.to_dict()
+    if isinstance(source, Mapping):
+        return _validated(_merge(data, source))
     try:
         return _validated(_merge(data, _read_yaml(Path(source))))
     except ConfigError as exc:
@@ -327,6 +331,13 @@ def load_config(
         raise ConfigError(
             message if message.startswith(str(source)) else f"{source}: {message}"
         ) from None
+
+
+@functools.cache
+def shipped_defaults() -> Config:
+    """`configs/xenopus.yaml`, read once a process: every `gym.make` starts from it, and
+    forked workers (AsyncVectorEnv) inherit it from the parent instead of parsing it again."""
+    return _validated(dict(_read_yaml(default_config_path())))
 
 
 def _validated(data: dict) -> Config:
