@@ -20,6 +20,7 @@ Public names (everything other modules may use; the rest is internal):
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -91,6 +92,7 @@ class FrogModel:
         self._kernel_params = (tuple(self.params), tuple(self.leg_params))  # fast to dispatch
         self.steps = config.numerics.steps
         self.t = np.linspace(0.0, config.stroke.duration, self.steps + 1)
+        self.t.flags.writeable = False  # models are shared (`load_model`, the vector env)
         self._limits = self._operating_limits()
         self._bounds = [self._limits[name][:2] for name in ("trans", "rot", "v0")]
 
@@ -295,8 +297,14 @@ def _leg_parameters(config: Config) -> LegParameters:
 
 
 def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:
-    """A model from the shipped defaults, overridden by a YAML file or a mapping."""
-    return FrogModel(load_config(path))
+    """A model from the shipped defaults, overridden by a YAML file or a mapping. The
+    defaults' own model is made once a process and shared, as a model does not change."""
+    return shipped_model() if path is None else FrogModel(load_config(path))
+
+
+@functools.cache
+def shipped_model() -> FrogModel:
+    return FrogModel(load_config())
 
 
 def field_reference() -> str:

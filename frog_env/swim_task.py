@@ -43,6 +43,34 @@ def speed_range(start_speed) -> tuple[float, float]:
     return float(values[0]), float(values[1])
 
 
+_STRONGEST_STROKES_CHECKED: set[tuple] = set()
+
+
+def check_strongest_strokes(
+    model: FrogModel, fixed_phase: float | None, start_speed: float, work: bool
+) -> None:
+    """Refuse a config whose action box reaches strokes beyond the model now, rather than
+    mid-training. Each case is simulated once a process: every env of a vector env or of
+    AsyncVectorEnv's forked workers would check the same strokes."""
+    case = (model.config, fixed_phase, start_speed, work)
+    if case in _STRONGEST_STROKES_CHECKED:
+        return
+    phases = [-PHASE_RANGE, PHASE_RANGE] if fixed_phase is None else [fixed_phase]
+    stroke = model.config.stroke
+    try:
+        model.simulate(
+            stroke.max_translational_velocity,
+            stroke.max_rotational_velocity,
+            np.array(phases),
+            start_speed,
+            series=False,
+            work=work,
+        )
+    except ValueError as exc:
+        raise ValueError(f"the config's strongest stroke is beyond the model: {exc}") from None
+    _STRONGEST_STROKES_CHECKED.add(case)
+
+
 class FrogSwimTask:
     """What the single and the vector env share: arguments, spaces, stroke -> reward."""
 
@@ -128,18 +156,7 @@ class FrogSwimTask:
             stroke.max_translational_velocity,
             stroke.max_rotational_velocity,
         )
-        phases = [self._fixed_phase] if fixed_phase is not None else [-PHASE_RANGE, PHASE_RANGE]
-        try:  # the action box's strongest strokes, refused now rather than mid-training
-            self._model.simulate(
-                self._max_trans,
-                self._max_rot,
-                np.array(phases),
-                high,
-                series=False,
-                work=self._with_work,
-            )
-        except ValueError as exc:
-            raise ValueError(f"the config's strongest stroke is beyond the model: {exc}") from None
+        check_strongest_strokes(self._model, self._fixed_phase, high, self._with_work)
         needs_cap = reward == "power_limited_peak_velocity" and power_cap is None
         reference = (
             reference_stroke(self._model) if reward.startswith("cost_") or needs_cap else None

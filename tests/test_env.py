@@ -325,5 +325,31 @@ def test_start_speed_must_be_a_speed_or_a_pair(start_speed):
 
 
 def test_a_config_beyond_the_models_range_is_refused_at_construction():
-    with pytest.raises(ValueError, match="strongest stroke is beyond the model: rot=300 rad/s is"):
-        gym.make("FrogSwim-v0", config={"stroke": {"max_rotational_velocity": 300}})
+    for _ in range(2):  # a refusal is not remembered as a check passed
+        with pytest.raises(
+            ValueError, match="strongest stroke is beyond the model: rot=300 rad/s is"
+        ):
+            gym.make("FrogSwim-v0", config={"stroke": {"max_rotational_velocity": 300}})
+
+
+def test_envs_of_one_config_share_its_model_and_check_its_strongest_strokes_once(monkeypatch):
+    from frog_env import model as model_module
+    from frog_env import swim_task
+
+    simulated = []
+    simulate = model_module.FrogModel.simulate
+
+    def counting_simulate(self, *args, **kwargs):
+        simulated.append(args)
+        return simulate(self, *args, **kwargs)
+
+    monkeypatch.setattr(model_module.FrogModel, "simulate", counting_simulate)
+    monkeypatch.setattr(swim_task, "_STRONGEST_STROKES_CHECKED", set())
+    envs = [gym.make("FrogSwim-v0") for _ in range(3)]
+    assert len(simulated) == 1
+    assert len({id(env.unwrapped.model) for env in envs}) == 1
+    with pytest.raises(ValueError, match="read-only"):
+        envs[0].unwrapped.model.t[0] = 1.0
+    gym.make("FrogSwim-v0", start_speed=0.1)  # another case: the strokes from another speed
+    gym.make("FrogSwim-v0", reward="efficiency")  # and with the leg's work
+    assert len(simulated) == 3
