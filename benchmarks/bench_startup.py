@@ -3,16 +3,16 @@
     python benchmarks/bench_startup.py [--repeats 5]     (Swimmer-v5 needs gymnasium[mujoco])
 
 Each time is the wall time of a fresh subprocess, from its start to the end of its first
-`step()`, the median over `--repeats` (cold runs included). Goals, as ratios in one run:
+`step()`: the median over `--repeats` rounds, and each ratio the median of its pairs of runs
+made back to back. Goals:
 - warm (compiled code in the cache): at most 1.5x Swimmer-v5's;
 - cold (an empty cache folder for each run): at most 5 s;
-- 8 AsyncVectorEnv workers, cold: at most 1.2x one cold process (one compiles, the others
-  wait for it and load its result: frog_env.jit's compile lock).
+- 8 AsyncVectorEnv workers, cold: at most 1.2x one cold process.
 Where the ahead-of-time kernels are in use (frog_env.precompiled, built by `pip install`),
-nothing is compiled before the first step, warm or cold. Then what 8 workers add to one
-process is AsyncVectorEnv's own start (8 forked workers and their pipes), which 8 Swimmer-v5
-workers pay as well: both are measured, and 8 cold workers against 8 warm ones show that a
-cold cache adds no compile.
+nothing is compiled before the first step, warm or cold, so 8 cold workers take as long as
+8 warm ones. What 8 workers add to one process is then AsyncVectorEnv's own start (a dummy
+env in the parent, 8 forked workers, their pipes), which Gymnasium's floor shows: an env that
+does nothing (with Gymnasium, numpy and PyYAML imported), measured the same way.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ envs.reset(seed=0)
 envs.step(envs.action_space.sample())
 envs.close()
 """
-# Gymnasium's own floor: an env that does nothing, beside the same imports as frog_env's.
+# Gymnasium's own floor: an env that does nothing, with the libraries frog_env imports.
 NO_OP_ENV = """
 import numpy as np, yaml
 class NoOp(gym.Env):
