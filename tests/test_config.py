@@ -38,7 +38,7 @@ def test_the_shipped_defaults_are_read_once_a_process(monkeypatch):
     faster, and AsyncVectorEnv's forked workers inherit them."""
     import gymnasium as gym
 
-    from frog_env import config
+    from frog_env import config, model
 
     read, reads = config.read_yaml, []
 
@@ -48,6 +48,7 @@ def test_the_shipped_defaults_are_read_once_a_process(monkeypatch):
 
     monkeypatch.setattr(config, "read_yaml", counting_read)
     config.shipped_defaults.cache_clear()
+    model.shipped_model.cache_clear()
     envs = [gym.make("FrogSwim-v0") for _ in range(3)]
     longer = load_config({"foot": {"length": 0.05}})
     assert len(reads) == 1
