@@ -3,8 +3,8 @@
     python benchmarks/bench_startup.py [--repeats 5]     (Swimmer-v5 needs gymnasium[mujoco])
 
 Each time is the wall time of a fresh subprocess, from its start to the end of its first
-`step()`: the median over `--repeats` rounds, and each ratio the median of its pairs of runs
-made back to back. Goals:
+`step()`: the median of all its runs in `--repeats` rounds, each ratio the median of its pairs
+of runs made back to back. Goals:
 - warm (compiled code in the cache): at most 1.5x Swimmer-v5's;
 - cold (an empty cache folder for each run): at most 5 s;
 - 8 AsyncVectorEnv workers, cold: at most 1.2x one cold process.
@@ -183,7 +183,7 @@ def main() -> None:
         ),
     ]
     print(
-        f"Time to the first step, fresh process (median of {args.repeats} rounds), "
+        f"Time to the first step, fresh process (medians of all runs, {args.repeats} rounds), "
         f"{os.cpu_count()} CPUs; ahead-of-time kernels "
         f"{'in use' if precompiled.in_use() else 'not in use: numba compiles when cold'}"
     )

@@ -298,7 +298,8 @@ def _leg_parameters(config: Config) -> LegParameters:
 
 def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:
     """A model from the shipped defaults, overridden by a YAML file or a mapping. The
-    defaults' own model is made once a process and shared, as a model does not change."""
+    defaults' own model is made once a process and shared by every env: leave its attributes
+    as they are, and make another model with `with_overrides` or `FrogModel(config)`."""
     return shipped_model() if path is None else FrogModel(load_config(path))
 
 

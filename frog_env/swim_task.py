@@ -52,7 +52,7 @@ def check_strongest_strokes(
     """Refuse a config whose action box reaches strokes beyond the model now, rather than
     mid-training. Each case is simulated once a process: every env of a vector env or of
     AsyncVectorEnv's forked workers would check the same strokes."""
-    case = (model.config, fixed_phase, start_speed, work)
+    case = (type(model), model.config, fixed_phase, start_speed, work)
     if case in _STRONGEST_STROKES_CHECKED:
         return
     phases = [-PHASE_RANGE, PHASE_RANGE] if fixed_phase is None else [fixed_phase]

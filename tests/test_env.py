@@ -353,3 +353,10 @@ def test_envs_of_one_config_share_its_model_and_check_its_strongest_strokes_once
     gym.make("FrogSwim-v0", start_speed=0.1)  # another case: the strokes from another speed
     gym.make("FrogSwim-v0", reward="efficiency")  # and with the leg's work
     assert len(simulated) == 3
+
+    class Refusing(model_module.FrogModel):  # a model of another kind is checked anew
+        def simulate(self, *args, **kwargs):
+            raise ValueError("refused")
+
+    with pytest.raises(ValueError, match="strongest stroke is beyond the model: refused"):
+        gym.make("FrogSwim-v0", config=Refusing(envs[0].unwrapped.model.config))
