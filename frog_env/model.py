@@ -6,9 +6,10 @@
 
 Public names (everything other modules may use; the rest is internal):
 - `load_model`, `FrogModel` (`simulate`, `simulate_batch`, `simulate_reference`,
-  `operating_range`, `with_overrides`, `params`, `leg_params`, `t`, `steps`, `config`),
-  `StrokeResult`, `ReferenceResult`, `SUMMARY_FIELDS`, `WORK_FIELDS`, `SERIES_FIELDS`,
-  `OPERATING_RANGE`, `field_reference` (the fields as docs/fields.md shows them).
+  `operating_range`, `with_overrides`, `params`, `leg_params`, `t` (read-only), `steps`,
+  `config`), `StrokeResult`, `ReferenceResult`, `SUMMARY_FIELDS`, `WORK_FIELDS`,
+  `SERIES_FIELDS`, `OPERATING_RANGE`, `field_reference` (the fields as docs/fields.md shows
+  them).
 - For callers that validate their own strokes (the vector env): `FrogModel.simulate_batch`
   takes 1-D float64 arrays as they are. Keep them inside `FrogModel.operating_range()`.
 - For compiled callers (the env's numba bookkeeping): `glide(v, duration, params)`, a numba
@@ -300,11 +301,11 @@ def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> F
     """A model from the shipped defaults, overridden by a YAML file or a mapping. The
     defaults' own model is made once a process and shared by every env: leave its attributes
     as they are, and make another model with `with_overrides` or `FrogModel(config)`."""
-    return shipped_model() if path is None else FrogModel(load_config(path))
+    return _shipped_model() if path is None else FrogModel(load_config(path))
 
 
 @functools.cache
-def shipped_model() -> FrogModel:
+def _shipped_model() -> FrogModel:
     return FrogModel(load_config())
 
 

@@ -48,7 +48,7 @@ def test_the_shipped_defaults_are_read_once_a_process(monkeypatch):
 
     monkeypatch.setattr(config, "read_yaml", counting_read)
     config.shipped_defaults.cache_clear()
-    model.shipped_model.cache_clear()
+    model._shipped_model.cache_clear()
     envs = [gym.make("FrogSwim-v0") for _ in range(3)]
     longer = load_config({"foot": {"length": 0.05}})
     assert len(reads) == 1
