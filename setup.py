@@ -1,6 +1,6 @@
-"""Builds the ahead-of-time kernels (`frog_env.precompiled`) with the package; everything
-else about the package is in pyproject.toml. If they cannot be built, the package installs
-without them and numba compiles the same code on first use."""
+"""Builds the ahead-of-time kernels (`frog_env.compile.precompiled`) with the package;
+everything else about the package is in pyproject.toml. If they cannot be built, the package
+installs without them and numba compiles the same code on first use."""
 
 import sys
 import types
@@ -9,12 +9,15 @@ from pathlib import Path
 from setuptools import setup
 from setuptools.command import build_ext
 
-# The kernel modules, imported without the package's __init__ (which needs gymnasium).
-package = types.ModuleType("frog_env")
-package.__path__ = [str(Path(__file__).parent / "frog_env")]
-sys.modules["frog_env"] = package
+# The package and the wings the entry points live in, imported without their __init__
+# (which would need gymnasium, not a build requirement).
+ROOT = Path(__file__).parent / "frog_env"
+for name, folder in (("frog_env", ROOT), *((f"frog_env.{w}", ROOT / w) for w in ("env",))):
+    package = types.ModuleType(name)
+    package.__path__ = [str(folder)]
+    sys.modules[name] = package
 
-from frog_env import precompiled  # noqa: E402
+from frog_env.compile import precompiled  # noqa: E402
 
 
 def _skipped(exc: Exception) -> None:
@@ -26,7 +29,11 @@ def _skipped(exc: Exception) -> None:
 
 
 try:  # numba.pycc may be missing (it is pending deprecation), or the JIT disabled
-    kernels = precompiled.extension()  # also gives build_ext numba.pycc's compile step
+    from frog_env.env import rules
+    from frog_env.kernel import integrator
+
+    print("frog_env: compiling the ahead-of-time kernels (a minute or two) ...", file=sys.stderr)
+    kernels = precompiled.extension({**integrator.ahead_of_time(), **rules.ahead_of_time()})
 except Exception as exc:
     _skipped(exc)
     setup()
@@ -43,5 +50,7 @@ else:
                 super().build_extension(ext)
             except Exception as exc:  # numba's errors, which `optional` does not cover
                 _skipped(exc)
+            else:
+                print("frog_env: ahead-of-time kernels built", file=sys.stderr)
 
     setup(ext_modules=[kernels], cmdclass={"build_ext": BuildExtensions})

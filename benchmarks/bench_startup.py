@@ -27,7 +27,7 @@ import sys
 import tempfile
 import time
 
-from frog_env import precompiled
+from frog_env.compile import precompiled
 
 FIRST_STEP = """
 import gymnasium as gym

@@ -25,8 +25,8 @@ import numpy as np
 import torch
 
 import frog_env
+from frog_env.research.optimize import gradient_optimum, grid_optimum
 from frog_env.torch_model import load_torch_model
-from frog_env.torch_model.optimize import gradient_optimum, grid_optimum
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
@@ -100,10 +100,10 @@ def agreement(n=1000):
 def ppo_time_to(reward, fraction, optimum, max_timesteps, chunk=2048):
     """PPO's learn() time until its deterministic stroke reaches fraction * optimum."""
     import gymnasium as gym
-    from frog_agents.train import load_run_config, ppo_arguments
     from stable_baselines3 import PPO
 
-    from frog_env.sb3 import FrogSwimVecEnv
+    from frog_env.agents.train import load_run_config, ppo_arguments
+    from frog_env.env.sb3 import FrogSwimVecEnv
 
     config = load_run_config(CONFIGS / f"ppo_{reward}.yaml")
     env_kwargs = config.get("env_kwargs", {})

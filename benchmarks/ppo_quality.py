@@ -19,10 +19,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from frog_agents.evaluate import evaluate
-from frog_agents.train import load_run_config, ppo_arguments, train
 from ppo_rhythm_quality import rhythm_quality
 
+from frog_env.agents.evaluate import evaluate
+from frog_env.agents.train import load_run_config, ppo_arguments, train
 from frog_env.io import write_json
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
@@ -68,7 +68,7 @@ def ppo_throughput(config_name: str, timesteps: int = 16384, rounds: int = 5):
     import torch
     from stable_baselines3 import PPO
 
-    from frog_env.sb3 import FrogSwimVecEnv
+    from frog_env.env.sb3 import FrogSwimVecEnv
 
     config = load_run_config(CONFIGS / f"{config_name}.yaml")
     torch.set_num_threads(config["torch_threads"])

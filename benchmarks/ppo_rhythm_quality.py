@@ -18,12 +18,12 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from frog_agents.train import ENV_ID, load_run_config, train
 from scipy.optimize import minimize
 
-from frog_env.biology import live_frogs
+from frog_env.agents.train import ENV_ID, load_run_config, train
 from frog_env.io import atomic_path, write_json, write_text
 from frog_env.model import glide
+from frog_env.research.frogs import live_frogs
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "ppo_rhythm.yaml"
 GRID = (17, 17, 11, 11)  # trans, rot, phase, glide

@@ -15,7 +15,7 @@ import argparse
 import numpy as np
 
 import frog_env
-from frog_env import paper, reproduce
+from frog_env.research import reproduce, sweeps
 
 
 def main():
@@ -25,8 +25,8 @@ def main():
     for reading in ("absolute", "net"):
         model = frog_env.load_model({"readings": {"work": reading}})
         s = model.config.stroke
-        table = paper.sweep(model, 33)
-        shares = paper.pls_shares(table, "efficiency")
+        table = sweeps.sweep(model, 33)
+        shares = sweeps.pls_shares(table, "efficiency")
         profile = reproduce.efficiency_profile(model, table)
         best, full = profile["map_max"], profile["full_rotation"]
         named = profile["half_translation_full_rotation"]

@@ -36,6 +36,6 @@ def __dir__():
 
 _register(
     id="FrogSwim-v0",
-    entry_point="frog_env.swim_env:FrogSwimEnv",
-    vector_entry_point="frog_env.swim_env:FrogSwimVectorEnv",
+    entry_point="frog_env.env.single:FrogSwimEnv",
+    vector_entry_point="frog_env.env.vector:FrogSwimVectorEnv",
 )

@@ -28,13 +28,15 @@ from typing import Any
 
 import numpy as np
 
-from . import dynamics, integrator, kinematics, layout
+from .compile.jit import njit
 from .config import Config, load_config
-from .dynamics import Parameters
-from .jit import njit
-from .layout import SUMMARY_FIELDS
-from .leg import LegParameters, cylinder_inertia
-from .reference import ReferenceResult, reference_stroke
+from .kernel import dynamics, fields, integrator
+from .kernel.dynamics import Parameters
+from .kernel.fields import SUMMARY_FIELDS
+from .kernel.reference import ReferenceResult, reference_stroke
+from .physics import kinematics
+from .physics import leg as physics_leg
+from .physics.leg import LegParameters, cylinder_inertia
 from .strokes import SERIES_FIELDS, WORK_FIELDS, StrokeResult, derived_series, stroke_inputs
 
 glide = njit(dynamics.glide)  # (velocity at the end, distance) of a passive glide, elementwise
@@ -210,8 +212,8 @@ class FrogModel:
             channels = derived_series(
                 {
                     name: series_out[j].T.reshape(shape + (self.steps + 1,))
-                    for j, name in enumerate(layout.CHANNELS)
-                    if work or name not in layout.WORK_CHANNELS
+                    for j, name in enumerate(fields.CHANNELS)
+                    if work or name not in fields.WORK_CHANNELS
                 }
             )
         return StrokeResult(inputs, summary, self.t, shape, channels, work)
@@ -252,6 +254,30 @@ class FrogModel:
                 f"({leg.ankle_start_forward:g}, {leg.ankle_start_lateral:g}) m of the hip). "
                 f"Shorten the stroke, lengthen the leg, or simulate with work=False."
             )
+
+    def leg_pose(self, trans: float, rot: float, phase: float, t) -> dict[str, np.ndarray]:
+        """Where the left leg is at times `t` (s) of a stroke, relative to its hip (m, body
+        frame: x forward, y outward): "knee" and "ankle" (len(t), 2), and "foot_angle"
+        theta_f (len(t),, rad from the midline; docs/model.md §2, §5.1). The right leg is
+        its mirror image."""
+        leg, stroke = self.config.leg, self.config.stroke
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        px, py, vx, vy, ax, ay = physics_leg.ankle_path(
+            t,
+            stroke.duration,
+            trans,
+            stroke.lateral_ratio,
+            leg.ankle_start_forward,
+            leg.ankle_start_lateral,
+        )
+        thigh, *_ = physics_leg.two_link_inverse_kinematics(
+            px, py, vx, vy, ax, ay, leg.thigh_length, leg.shank_length
+        )
+        _, _, theta, _, _ = kinematics.foot_kinematics(
+            t, stroke.duration, trans, rot, np.pi * phase
+        )
+        knee = leg.thigh_length * np.stack([np.cos(thigh), np.sin(thigh)], -1)
+        return {"knee": knee, "ankle": np.stack([px, py], -1), "foot_angle": theta}
 
     def ankle_travel(self, trans):
         """Aft travel of the ankle over the stroke, the foot's (docs/model.md §2.3), m."""
@@ -320,11 +346,11 @@ def field_reference() -> str:
         "and a key of `frogswim stroke --json`.",
         "",
     ]
-    for title, fields in (
+    for title, group in (
         ("Per stroke (`SUMMARY_FIELDS`)", SUMMARY_FIELDS),
         ("Per sample (`SERIES_FIELDS`, with `series=True`)", SERIES_FIELDS),
     ):
         lines += [f"## {title}", "", "| field | unit | meaning |", "| --- | --- | --- |"]
-        lines += [f"| `{name}` | {unit} | {meaning} |" for name, (unit, meaning) in fields.items()]
+        lines += [f"| `{name}` | {unit} | {meaning} |" for name, (unit, meaning) in group.items()]
         lines.append("")
     return "\n".join(lines)

@@ -9,15 +9,15 @@ import reprlib
 
 import numpy as np
 
-from . import layout
-from .hydrodynamics import thrust_parts
-from .layout import SUMMARY_FIELDS
+from .kernel import fields
+from .kernel.fields import SUMMARY_FIELDS
+from .physics.hydrodynamics import thrust_parts
 
 _TINY = float(np.finfo(float).tiny)
-WORK_FIELDS = layout.WORK_SUMMARIES
+WORK_FIELDS = fields.WORK_SUMMARIES
 # Time series (batch shape + (steps + 1,)): the kernel's channels and sums of them.
 SERIES_FIELDS = {
-    **layout.CHANNEL_FIELDS,
+    **fields.CHANNEL_FIELDS,
     "thrust": ("N", "total thrust of both feet, T = T_drag + T_amass = T_trans + T_rot"),
     "thrust_drag": ("N", "drag thrust, Eq. 1, both feet"),
     "thrust_added_mass": ("N", "added-mass thrust, Eq. 2"),
@@ -90,14 +90,14 @@ class StrokeResult:
         return dict(zip(_KEYS_WITHOUT_WORK, values, strict=True))
 
 
-_SUMMARY_INDEX = layout.SUMMARY._asdict()
-_ALL_KEYS = (*StrokeResult.INPUTS, *layout.SUMMARIES)
+_SUMMARY_INDEX = fields.SUMMARY._asdict()
+_ALL_KEYS = (*StrokeResult.INPUTS, *fields.SUMMARIES)
 _ALL_SUMMARIES = tuple(SUMMARY_FIELDS)
 _SUMMARIES_WITHOUT_WORK = tuple(n for n in SUMMARY_FIELDS if n not in WORK_FIELDS)
 _WITHOUT_WORK = operator.itemgetter(
-    *(_SUMMARY_INDEX[n] for n in layout.SUMMARIES if n not in WORK_FIELDS)
+    *(_SUMMARY_INDEX[n] for n in fields.SUMMARIES if n not in WORK_FIELDS)
 )
-_KEYS_WITHOUT_WORK = (*StrokeResult.INPUTS, *(n for n in layout.SUMMARIES if n not in WORK_FIELDS))
+_KEYS_WITHOUT_WORK = (*StrokeResult.INPUTS, *(n for n in fields.SUMMARIES if n not in WORK_FIELDS))
 _INPUT_INDEX = {name: j for j, name in enumerate(StrokeResult.INPUTS)}
 
 

@@ -21,7 +21,7 @@ def model():
 def known_parameters(model):
     """Morphology inside the calibration box, and the targets the model itself gives there:
     a calibration that works fits these back exactly."""
-    from frog_env import paper
+    from frog_env.research import calibration
 
     truth = {
         "foot.base_half_width": 0.003,
@@ -30,7 +30,7 @@ def known_parameters(model):
         "body.frontal_area": 4e-4,
         "stroke.duration": 0.065,
     }
-    targets = paper.target_values(
-        paper.with_parameters(model, {}, list(truth), list(truth.values()))
+    targets = calibration.target_values(
+        calibration.with_parameters(model, {}, list(truth), list(truth.values()))
     )
     return truth, targets

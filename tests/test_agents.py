@@ -1,4 +1,4 @@
-"""PPO training, resume, evaluation and the scripted baselines (agents/, as frog_agents)."""
+"""PPO training, resume, evaluation and the scripted baselines (frog_env.agents)."""
 
 import json
 import shutil
@@ -11,15 +11,15 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
-from frog_agents.policies import (
+
+from frog_env.agents.policies import (
     StrokePolicy,
     grid_search,
     paper_policies,
     random_search,
     rollout_return,
 )
-from frog_agents.train import RunConfigError, checkpoints, latest_checkpoint, load_run_config
-
+from frog_env.agents.train import RunConfigError, checkpoints, latest_checkpoint, load_run_config
 from frog_env.cli import main
 
 TINY = {
@@ -195,7 +195,7 @@ def _snapshot(folder):
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory):
     """A tiny run of 256 timesteps: checkpoints and evaluations at 128 and 256."""
-    from frog_agents.train import train
+    from frog_env.agents.train import train
 
     root = tmp_path_factory.mktemp("finished")
     config = _write_config(root / "tiny.yaml")
@@ -310,7 +310,7 @@ def test_resume_falls_back_past_a_corrupt_checkpoint_and_keeps_evaluations(run_c
 
 
 def test_resume_of_a_finished_run_trains_on_to_the_new_target(run_copy):
-    from frog_agents.train import train
+    from frog_env.agents.train import train
 
     config, run = run_copy
     assert train(config, run, timesteps=384, resume=True, progress=False).num_timesteps == 384
@@ -368,7 +368,7 @@ def test_training_config_errors_are_one_line_naming_file_and_key(tmp_path, capsy
 
 
 def test_numbers_and_defaults_of_a_training_config(tmp_path):
-    from frog_agents.train import RUN_DEFAULTS, ppo_arguments
+    from frog_env.agents.train import RUN_DEFAULTS, ppo_arguments
 
     path = tmp_path / "zoo.yaml"
     path.write_text(
@@ -400,7 +400,7 @@ def test_shipped_config_by_name_from_any_folder(tmp_path, monkeypatch, capsys):
 
 
 def test_resume_of_a_folder_without_a_run_starts_it(tmp_path):
-    from frog_agents.train import train
+    from frog_env.agents.train import train
 
     config = _write_config(tmp_path / "tiny.yaml", n_timesteps=128)
     assert train(config, tmp_path / "new", resume=True, progress=False).num_timesteps == 128
@@ -435,7 +435,7 @@ def test_resume_to_fewer_timesteps_than_trained_is_refused(run_copy, capsys):
 
 
 def test_a_second_train_into_a_running_run_is_refused(run_copy, capsys):
-    from frog_agents.train import run_lock
+    from frog_env.agents.train import run_lock
 
     config, run = run_copy
     before = _snapshot(run)
@@ -461,7 +461,7 @@ def test_a_second_train_into_a_running_run_is_refused(run_copy, capsys):
 
 def test_rl_zoo_linear_schedules(tmp_path):
     """RL Zoo's `lin_<start>`: start * progress_remaining (rl_zoo3.utils.SimpleLinearSchedule)."""
-    from frog_agents.train import ppo_arguments
+    from frog_env.agents.train import ppo_arguments
 
     path = tmp_path / "zoo.yaml"
     path.write_text(

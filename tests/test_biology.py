@@ -2,16 +2,16 @@
 the `frogswim biology` report: numbers reproducible from its JSON, every scanned value shown."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import stats
 from scipy.spatial.distance import mahalanobis
 
-from frog_env import biology_report as br
 from frog_env import cli
-from frog_env.biology import FrogKinematics, bootstrap_mean_distances, live_frogs
+from frog_env.config import shipped_configs
+from frog_env.research import biology as br
+from frog_env.research.frogs import FrogKinematics, bootstrap_mean_distances, live_frogs
 
 
 def _frog(mean, sd, strokes=6, frog=1):
@@ -187,9 +187,10 @@ def test_rhythm_config_makes_a_stroke_and_glide_env():
     """configs/ppo_rhythm.yaml: 4 action components (the glide) and an undiscounted return,
     which is the episode's D / T only with gamma = 1."""
     import gymnasium as gym
-    from frog_agents.train import load_run_config
 
-    config = load_run_config(Path(br.__file__).parent / "configs" / "ppo_rhythm.yaml")
+    from frog_env.agents.train import load_run_config
+
+    config = load_run_config(shipped_configs()["ppo_rhythm"])
     assert config["gamma"] == 1.0
     env = gym.make("FrogSwim-v0", **config["env_kwargs"])
     assert env.action_space.shape == (4,)

@@ -12,10 +12,10 @@ from pathlib import Path
 from filelock import FileLock
 
 import frog_env
-from frog_env import jit
+from frog_env.compile import jit
 
 PROBE = """
-from frog_env.jit import njit
+from frog_env.compile.jit import njit
 
 
 @njit
@@ -23,9 +23,9 @@ def twice(x):
     return 2.0 * x
 """
 CALL_PROBE = """
-import frog_env._probe, frog_env.jit
+import frog_env._probe, frog_env.compile.jit
 assert frog_env._probe.twice(1.5) == 3.0
-print(*frog_env.jit.compile_counts())
+print(*frog_env.compile.jit.compile_counts())
 """
 
 
@@ -69,7 +69,7 @@ def test_without_a_writable_cache_it_compiles_in_memory_with_one_warning(tmp_pat
     for path in [copy, *copy.rglob("*")]:
         path.chmod(path.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
     try:
-        code = (  # a batch of 64 strokes: the threaded kernel, compiled (frog_env.precompiled)
+        code = (  # 64 strokes: the threaded kernel, compiled (not ahead of time)
             "import frog_env; res = frog_env.load_model().simulate([0.8] * 64, 60.0, 0.2); "
             "print(frog_env.__file__); print(repr(float(res.peak_velocity[-1])))"
         )
@@ -133,7 +133,7 @@ def test_after_warmup_the_public_calls_compile_nothing():
     assert warm.returncode == 0, warm.stderr
     assert str(jit.cache_dir()) in warm.stdout
     code = (
-        "import gymnasium as gym, frog_env, frog_env.jit as jit\n"
+        "import gymnasium as gym, frog_env, frog_env.compile.jit as jit\n"
         "m = frog_env.load_model(); m.simulate(0.3, 20.0); m.simulate([0.3] * 500, 20.0)\n"
         "e = gym.make('FrogSwim-v0'); e.reset(seed=1); e.step(e.action_space.sample())\n"
         "v = gym.make_vec('FrogSwim-v0', 300, vectorization_mode='vector_entry_point')\n"
@@ -151,7 +151,7 @@ def test_a_fresh_install_steps_the_env_without_compiling(tmp_path):
     run the ahead-of-time kernels: numba is not even imported, nothing is compiled, nothing
     written to the cache."""
     code = (
-        "import sys, gymnasium as gym, frog_env, frog_env.jit as jit\n"
+        "import sys, gymnasium as gym, frog_env, frog_env.compile.jit as jit\n"
         "e = gym.make('FrogSwim-v0', reward='efficiency', strokes=3, glide_duration=0.1)\n"
         "e.reset(seed=1)\n"
         "for _ in range(3): e.step(e.action_space.sample())\n"

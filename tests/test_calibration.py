@@ -5,17 +5,17 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from frog_env import paper
 from frog_env.cli import main
+from frog_env.research import calibration
 
-PAPER = {t.name: t.paper for t in paper.TARGETS}
+PAPER = {t.name: t.paper for t in calibration.TARGETS}
 
 
 def test_minimax_matches_linear_programming_on_a_chebyshev_fit():
     """Residuals linear in x: the minimax problem is a linear programme, solved by linprog."""
     rng = np.random.default_rng(3)
     a, b = rng.normal(size=(9, 3)), rng.normal(size=9)
-    x, worst, _ = paper.minimax_unit_box(lambda x: a @ x - b, 3, samples=256, starts=3)
+    x, worst, _ = calibration.minimax_unit_box(lambda x: a @ x - b, 3, samples=256, starts=3)
     # Variables (x, t): min t, a x - b <= t, b - a x <= t, 0 <= x <= 1.
     ones = np.ones((9, 1))
     lp = linprog(
@@ -33,7 +33,7 @@ def test_minimax_of_one_value_against_relative_targets_is_the_harmonic_midpoint(
     """c / y_i - 1 is smallest in the worst case where c / y_min - 1 = 1 - c / y_max."""
     y = np.array([0.7, 1.3, 2.9, 4.1])
     low, high = 0.1, 10.0
-    x, worst, _ = paper.minimax_unit_box(
+    x, worst, _ = calibration.minimax_unit_box(
         lambda u: (low + u[0] * (high - low)) / y - 1.0, 1, samples=64, starts=2
     )
     c = 2.0 / (1.0 / y.min() + 1.0 / y.max())
@@ -44,9 +44,9 @@ def test_minimax_of_one_value_against_relative_targets_is_the_harmonic_midpoint(
 def test_minimax_recovers_known_parameters(model, known_parameters):
     """Targets that the model meets exactly at known parameters: worst residual 0 there."""
     truth, targets = known_parameters
-    fit = paper.fit_parameters(
+    fit = calibration.fit_parameters(
         model,
-        paper.spec_bounds(paper.calibration_spec()),
+        calibration.spec_bounds(calibration.calibration_spec()),
         targets,
         objective="minimax",
         samples=512,
@@ -60,10 +60,10 @@ def test_minimax_recovers_known_parameters(model, known_parameters):
 
 @pytest.fixture(scope="module")
 def fits(model):
-    bounds = paper.spec_bounds(paper.calibration_spec())
+    bounds = calibration.spec_bounds(calibration.calibration_spec())
     return {
-        objective: paper.fit_parameters(model, bounds, PAPER, objective=objective, starts=4)
-        for objective in paper.OBJECTIVES
+        objective: calibration.fit_parameters(model, bounds, PAPER, objective=objective, starts=4)
+        for objective in calibration.OBJECTIVES
     }
 
 
@@ -85,20 +85,24 @@ def test_minimax_on_the_paper_targets(fits):
 
 
 def test_bound_box_holds_the_calibration_box_and_every_reason():
-    spec = paper.calibration_spec()
-    assert not set(paper.spec_bounds(spec)) & set(paper.spec_bounds(spec, "bound_parameters"))
+    spec = calibration.calibration_spec()
+    assert not set(calibration.spec_bounds(spec)) & set(
+        calibration.spec_bounds(spec, "bound_parameters")
+    )
     for section in ("parameters", "bound_parameters"):
         for key, entry in spec[section].items():
             assert entry["reason"].strip(), key
             assert entry["bounds"][0] < entry["bounds"][1], key
-    assert paper.shipped_objective(spec) in paper.OBJECTIVES and spec["shipped"]["reason"]
+    assert (
+        calibration.shipped_objective(spec) in calibration.OBJECTIVES and spec["shipped"]["reason"]
+    )
 
 
 def test_bad_objective_and_bounds_are_refused(model):
     with pytest.raises(ValueError, match="objective must be one of .*'median'"):
-        paper.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER, objective="median")
+        calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER, objective="median")
     with pytest.raises(ValueError, match="bounds of foot.length .*0.04, 0.03"):
-        paper.fit_parameters(model, {"foot.length": (0.04, 0.03)}, PAPER)
+        calibration.fit_parameters(model, {"foot.length": (0.04, 0.03)}, PAPER)
 
 
 def test_calibrate_cli_refuses_bad_arguments(capsys):
@@ -112,7 +116,7 @@ def test_deceleration_floor_of_pure_translation(model):
     """The foot's final aft velocity is V_t sech^2(pi/2) (docs/model.md §2); a body that never
     overtakes the foot ends slower than that, so the deceleration from the paper's 0.38 m/s
     peak is at least 1 - 0.8 sech^2(pi/2) / 0.38 = 66.6 %."""
-    floor = paper.translation_deceleration_floor(model)
+    floor = calibration.translation_deceleration_floor(model)
     final = 0.8 / np.cosh(np.pi / 2) ** 2
     assert floor["foot_velocity_final"] == pytest.approx(final, rel=1e-12)
     assert floor["deceleration_floor_pct"] == pytest.approx(100 * (1 - final / 0.38), rel=1e-12)
@@ -123,7 +127,7 @@ def test_deceleration_floor_of_pure_translation(model):
 
 
 def test_amplitude_scaling_exponents(model):
-    s = paper.amplitude_scaling(model)
+    s = calibration.amplitude_scaling(model)
     assert s["exponent_needed"] == pytest.approx(np.log(0.35) / np.log(0.5))
     # Added mass alone with no body drag is linear in the amplitudes: v ~ k exactly.
     assert s["exponent_added_mass_translation"] == pytest.approx(1.0, abs=1e-9)
@@ -131,17 +135,17 @@ def test_amplitude_scaling_exponents(model):
     # and a slower body (heavier) moves it towards the drag limit of 2.
     assert 1.0 < s["exponent"] < s["exponent_needed"] < s["exponent_heavy_body"] < 2.0
     # Power law check: 0.5^p reproduces the half-amplitude stroke's share within 2 points.
-    half = paper.target_values(model)["peak_velocity_half_pct"]
+    half = calibration.target_values(model)["peak_velocity_half_pct"]
     assert 100 * 0.5 ** s["exponent"] == pytest.approx(half, abs=2.0)
 
 
 def test_config_differences_and_parameters_on_bounds(model):
-    spec = paper.calibration_spec()
+    spec = calibration.calibration_spec()
     low, high = spec["parameters"]["body.frontal_area"]["bounds"]
     at_high = model.with_overrides({"body": {"frontal_area": high}, "foot": {"length": 0.035}})
-    assert paper.parameters_on_bounds(at_high, spec)["body.frontal_area"] == "high"
-    assert "foot.length" not in paper.parameters_on_bounds(at_high, spec)
-    fit = paper.Fit(
+    assert calibration.parameters_on_bounds(at_high, spec)["body.frontal_area"] == "high"
+    assert "foot.length" not in calibration.parameters_on_bounds(at_high, spec)
+    fit = calibration.Fit(
         reading="decisions",
         parameters={"body.frontal_area": high, "foot.length": 0.036},
         bounds={},
@@ -150,11 +154,11 @@ def test_config_differences_and_parameters_on_bounds(model):
         cost=0.0,
         evaluations=0,
     )
-    assert paper.config_differences(at_high, fit) == {"foot.length": (0.035, 0.036)}
+    assert calibration.config_differences(at_high, fit) == {"foot.length": (0.035, 0.036)}
 
 
 def test_zero_target_is_refused(model):
     with pytest.raises(ValueError, match="target peak_velocity_max must be finite and non-zero"):
-        paper.fit_parameters(
+        calibration.fit_parameters(
             model, {"foot.length": (0.03, 0.04)}, PAPER | {"peak_velocity_max": 0.0}
         )

@@ -156,7 +156,7 @@ def test_empty_spec_or_config_argument_is_an_error(capsys):
 
 def test_shipped_calibration_spec_passes_the_checks():
     from frog_env.config import shipped_configs
-    from frog_env.paper import calibration_spec
+    from frog_env.research.calibration import calibration_spec
 
     spec = calibration_spec(shipped_configs()["calibration"])
     assert "foot.length" in spec["parameters"] and "decisions" in spec["readings"]
@@ -231,6 +231,7 @@ def test_a_signal_during_an_extension_import_still_exits_as_the_signal(monkeypat
     during their import into `ImportError('initialization failed')`; frogswim still reports
     the signal, in one line, with its exit code."""
     from frog_env import cli
+    from frog_env.cli import commands
 
     for signal_exc, code, line in (
         (cli.Terminated(), 143, "frogswim: terminated\n"),
@@ -240,8 +241,8 @@ def test_a_signal_during_an_extension_import_still_exits_as_the_signal(monkeypat
         def importing_an_extension(args, signal_exc=signal_exc):
             raise ImportError("initialization failed") from signal_exc
 
-        monkeypatch.setattr(cli, "cmd_configs", importing_an_extension)
+        monkeypatch.setattr(commands, "cmd_configs", importing_an_extension)
         assert main(["configs"]) == code
         assert capsys.readouterr().err == line
-    monkeypatch.setattr(cli, "cmd_configs", lambda args: __import__("no_such_module_at_all"))
+    monkeypatch.setattr(commands, "cmd_configs", lambda args: __import__("no_such_module_at_all"))
     assert main(["configs"]) == 2  # a missing module is still reported as one

@@ -217,13 +217,13 @@ def test_key_reference_in_docs_is_the_configs_own_documentation():
 def test_field_reference_in_docs_lists_every_result_field():
     """docs/fields.md is generated (`frogswim configs --fields > docs/fields.md`); every
     summary is a column of the sweep too."""
-    from frog_env import paper
     from frog_env.model import SERIES_FIELDS, SUMMARY_FIELDS, field_reference
+    from frog_env.research import sweeps
 
     docs = Path(__file__).resolve().parents[1] / "docs" / "fields.md"
     assert docs.read_text() == field_reference()
     assert all(f"`{name}`" in docs.read_text() for name in {**SUMMARY_FIELDS, **SERIES_FIELDS})
-    assert set(SUMMARY_FIELDS) <= set(paper.SWEEP_COLUMNS)
+    assert set(SUMMARY_FIELDS) <= set(sweeps.SWEEP_COLUMNS)
 
 
 def test_a_string_that_reads_as_a_float_is_written_quoted(tmp_path):

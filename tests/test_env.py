@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
-from frog_env.swim_env import FrogSwimEnv, FrogSwimVectorEnv
+from frog_env.env.single import FrogSwimEnv, FrogSwimVectorEnv
 
 REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance")
 
@@ -158,7 +158,7 @@ def test_vector_env_bad_num_envs_and_actions():
 def test_sb3_adapter_behaves_like_dummy_vec_env():
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from frog_env.sb3 import FrogSwimVecEnv
+    from frog_env.env.sb3 import FrogSwimVecEnv
 
     kwargs = dict(strokes=3, glide_duration=0.1, reward="glide_velocity", start_speed=(0.0, 0.3))
     ours = FrogSwimVecEnv(4, **kwargs)
@@ -186,7 +186,7 @@ def test_sb3_adapter_behaves_like_dummy_vec_env():
 
 
 def test_sb3_adapter_attributes_honour_indices():
-    from frog_env.sb3 import FrogSwimVecEnv
+    from frog_env.env.sb3 import FrogSwimVecEnv
 
     env = FrogSwimVecEnv(3, reward="distance")
     assert env.get_attr("strokes_per_episode", indices=[0, 2]) == [1, 1]
@@ -205,7 +205,7 @@ def test_sb3_adapter_attributes_honour_indices():
 def test_sb3_adapter_trains_ppo_for_a_few_hundred_steps():
     from stable_baselines3 import PPO
 
-    from frog_env.sb3 import FrogSwimVecEnv
+    from frog_env.env.sb3 import FrogSwimVecEnv
 
     env = FrogSwimVecEnv(4)
     agent = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
@@ -230,7 +230,7 @@ def test_stroke_frames_and_animate(model, tmp_path):
     from PIL import Image
 
     from frog_env.cli import main
-    from frog_env.rendering import frog_pose, stroke_frames
+    from frog_env.env.rendering import frog_pose, stroke_frames
 
     frames = stroke_frames(model, 0.8, 60.0, 0.0, n_frames=5)
     assert len(frames) == 5 and not np.array_equal(frames[0], frames[-1])
@@ -334,7 +334,7 @@ def test_a_config_beyond_the_models_range_is_refused_at_construction():
 
 def test_envs_of_one_config_share_its_model_and_check_its_strongest_strokes_once(monkeypatch):
     from frog_env import model as model_module
-    from frog_env import swim_task
+    from frog_env.env import task as swim_task
 
     simulated = []
     simulate = model_module.FrogModel.simulate

@@ -2,7 +2,7 @@
 
 Each mutation edits one equation in a copy of the package and checks that the summaries that
 depend on it change. The copies run with numba off (their `jit.njit` is the identity), as
-plain Python through the same call graph as the compiled kernel (`frog_env.builds` clones
+plain Python through the same call graph as the compiled kernel (`frog_env.kernel.builds` clones
 the same functions; tests/test_jit.py checks that a compiled kernel follows an edit too):
 a compile per mutation would cost ~20 s, plain Python costs well under one.
 """
@@ -22,133 +22,133 @@ STROKES = [(0.6, 40.0, 0.1, 0.2)]  # within the leg's reach
 # name: (module, text, replacement, summaries that must move)
 MUTATIONS = {
     "eq1_drag": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "scale = rho * drag_coefficient * sin_theta",
         "scale = 1.5 * rho * drag_coefficient * sin_theta",
         ["peak_velocity", "impulse_drag", "joint_work_external"],
     ),
     "eq1_blade_integral": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "lin = a * omega + k * v_n",
         "lin = 1.2 * a * omega + k * v_n",
         ["peak_velocity", "impulse_drag_rotational", "joint_work_external"],
     ),
     "eq2_translational": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "return 2.0 * m11 * dv_n",
         "return 3.0 * m11 * dv_n",
         ["peak_velocity", "impulse_added_mass_translational"],
     ),
     "eq2_rotational": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "return 2.0 * (v_l * omega * m22 + domega * m61)",
         "return 3.0 * (v_l * omega * m22 + domega * m61)",
         ["peak_velocity", "impulse_added_mass_rotational"],
     ),
     "eq2_coefficients": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "        rho * np.pi * sin2 * i0,",
         "        1.3 * rho * np.pi * sin2 * i0,",
         ["peak_velocity", "impulse_added_mass_translational"],
     ),
     "foot_width_moments": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "i1 = c * c * (a * a + 2.0 * a * b + 3.0 * b * b) * (1.0 / 12.0)",
         "i1 = 1.2 * c * c * (a * a + 2.0 * a * b + 3.0 * b * b) * (1.0 / 12.0)",
         ["impulse_added_mass_rotational", "joint_work_external"],
     ),
     "body_drag": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "return -0.5 * rho * frontal_area",
         "return -1.0 * rho * frontal_area",
         ["impulse_body_drag", "glide_velocity"],
     ),
     "equation_of_motion": (
-        "dynamics",
+        "kernel.dynamics",
         "return (thrust_at_rest + drag) * (1.0 / (body_inertia(p) + feet_added_mass))",
         "return (thrust_at_rest + drag) * (1.0 / (1.2 * body_inertia(p) + feet_added_mass))",
         ["peak_velocity", "distance"],
     ),
     "body_inertia": (
-        "dynamics",
+        "kernel.dynamics",
         "return p.body_mass * (1.0 + p.body_added_mass_coefficient)",
         "return p.body_mass * (1.5 + p.body_added_mass_coefficient)",
         ["peak_velocity", "distance"],
     ),
     "joint_moments_internal": (
-        "leg",
+        "physics.leg",
         "internal_ankle = inertial(3, px, py)",
         "internal_ankle = 2.0 * inertial(3, px, py)",
         ["joint_work_internal", "joint_work"],
     ),
     "joint_moments_external": (
-        "leg",
+        "physics.leg",
         "external_hip = -water(n_foot, q_foot, c3, s3, px, py, 0.0, 0.0)",
         "external_hip = -1.1 * water(n_foot, q_foot, c3, s3, px, py, 0.0, 0.0)",
         ["joint_work_external", "joint_work"],
     ),
     "segment_loads": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "added = rho * np.pi * radius * radius",
         "added = 2.0 * rho * np.pi * radius * radius",
         ["joint_work_hydrodynamic"],
     ),
     "foot_translation": (
-        "kinematics",
+        "physics.kinematics",
         "return trans * sech2_u, ",
         "return 1.1 * trans * sech2_u, ",
         ["peak_velocity", "joint_work"],
     ),
     "foot_travel": (
-        "kinematics",
+        "physics.kinematics",
         "return 0.5 * amplitude(trans, duration) * (tanh_u + TANH_HALF_PI)",
         "return 0.6 * amplitude(trans, duration) * (tanh_u + TANH_HALF_PI)",
         ["leg_extension_max", "joint_work"],
     ),
     "foot_rotation": (
-        "kinematics",
+        "physics.kinematics",
         "return theta, rot * sech2_s, ",
         "return theta, 1.1 * rot * sech2_s, ",
         ["peak_velocity", "impulse_rotational"],
     ),
     "deceleration_pct": (
-        "summaries",
+        "kernel.outputs",
         "return 100.0 * (peak - glide) / peak",
         "return 90.0 * (peak - glide) / peak",
         ["deceleration_pct"],
     ),
     "com_work": (
-        "work",
+        "kernel.work",
         "return net_force_impulse / duration * distance",
         "return 1.1 * net_force_impulse / duration * distance",
         ["com_work", "efficiency"],
     ),
     "efficiency": (
-        "work",
+        "kernel.work",
         "return com_work / joint_work if",
         "return 1.1 * com_work / joint_work if",
         ["efficiency"],
     ),
     "eq1_feet": (
-        "dynamics",
+        "kernel.dynamics",
         "return p.foot_drag_coefficient * p.drag_feet / 2.0",
         "return 1.1 * p.foot_drag_coefficient * p.drag_feet / 2.0",
         ["peak_velocity", "impulse_drag", "joint_work_external"],
     ),
     "lateral_velocity": (
-        "kinematics",
+        "physics.kinematics",
         "return lateral_ratio * aft",
         "return (lateral_ratio + 0.05) * aft",
         ["impulse_added_mass_rotational", "joint_work"],
     ),
     "thrust_parts": (
-        "hydrodynamics",
+        "physics.hydrodynamics",
         "        drag + added_mass,\n        drag,\n",
         "        1.1 * drag + added_mass,\n        drag,\n",
         ["impulse_total", "peak_thrust", "impulse_second_half"],
     ),
     "segment_motion": (
-        "leg",
+        "physics.leg",
         "r * (-alpha * sin_phi - w * w * cos_phi),",
         "1.1 * r * (-alpha * sin_phi - w * w * cos_phi),",
         ["joint_work_internal", "joint_work_hydrodynamic"],
@@ -191,9 +191,9 @@ def _copy(root: Path, name: str, module=None, text=None, replacement=None):
         target,
         ignore=shutil.ignore_patterns("__pycache__", "_precompiled*"),
     )
-    (target / "jit.py").write_text(IDENTITY_JIT)
+    (target / "compile" / "jit.py").write_text(IDENTITY_JIT)
     if module is not None:
-        path = target / f"{module}.py"
+        path = target.joinpath(*module.split(".")).with_suffix(".py")
         source = path.read_text()
         assert source.count(text) == 1, (module, text)
         path.write_text(source.replace(text, replacement))

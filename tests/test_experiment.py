@@ -9,7 +9,7 @@ import yaml
 
 from frog_env.cli import main
 
-experiment = pytest.importorskip("frog_agents.experiment")
+experiment = pytest.importorskip("frog_env.agents.experiment")
 pytest.importorskip("ray")
 
 TINY = {

@@ -12,11 +12,13 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 import frog_env
-from frog_env import jit, numba_cache, sources
+from frog_env.compile import cache as numba_cache
+from frog_env.compile import jit, sources
 
 FORCES_AT_REST = """
 import frog_env
-from frog_env import dynamics, precompiled
+from frog_env.compile import precompiled
+from frog_env.kernel import dynamics
 model = frog_env.load_model()
 print(frog_env.__file__)
 still_foot = dynamics.FootState(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0)
@@ -46,15 +48,15 @@ def _body_drag_glide_and_precompiled(package_root):
 def test_an_edited_equation_reaches_the_cached_kernel(tmp_path):
     """numba keys a cache on the function's own file; `dynamics.forces` compiles
     `hydrodynamics.body_drag` from another, and must not keep its old code once cached.
-    Nor may the ahead-of-time kernels, built from the old source, run (frog_env.precompiled):
-    the copy carries them, and the edit turns them off."""
+    Nor may the ahead-of-time kernels, built from the old source, run
+    (frog_env.compile.precompiled): the copy carries them, and the edit turns them off."""
     shutil.copytree(
         Path(frog_env.__file__).parent,
         tmp_path / "frog_env",
         ignore=shutil.ignore_patterns("__pycache__"),
     )
     before, glide_before, precompiled_before = _body_drag_glide_and_precompiled(tmp_path)
-    hydro = tmp_path / "frog_env" / "hydrodynamics.py"
+    hydro = tmp_path / "frog_env" / "physics" / "hydrodynamics.py"
     source = hydro.read_text()
     assert source.count("return -0.5 * rho * frontal_area") == 1
     hydro.write_text(
@@ -67,14 +69,16 @@ def test_an_edited_equation_reaches_the_cached_kernel(tmp_path):
 
 
 def test_every_compiled_function_is_cached_through_frog_env_jit():
-    """All numba functions of the package come from `frog_env.jit.njit`, from a module of
-    `COMPILED_MODULES` (whose digest keys the cache)."""
-    from frog_env import builds
+    """All numba functions of the package come from `frog_env.compile.jit.njit`, from a module
+    of `COMPILED_MODULES` (whose digest keys the cache)."""
+    from frog_env.kernel import builds
 
     jit.make_all()  # the stand-ins of functions not called yet, replaced by dispatchers
     namespaces = [
-        vars(importlib.import_module(f"frog_env.{info.name}"))
-        for info in pkgutil.iter_modules(frog_env.__path__)
+        vars(importlib.import_module(info.name))
+        for info in pkgutil.walk_packages(frog_env.__path__, "frog_env.")
+        if not info.name.startswith(("frog_env.agents", "frog_env.torch_model"))
+        and not info.name.endswith("__main__")
     ]
     namespaces += [vars(builds.kinematics), vars(builds.hydrodynamics), vars(builds.leg)]
     found = 0
@@ -83,8 +87,9 @@ def test_every_compiled_function_is_cached_through_frog_env_jit():
             if isinstance(value, CPUDispatcher):
                 found += 1
                 assert isinstance(value._cache, numba_cache.FunctionCache), value
-                source = Path(value.py_func.__code__.co_filename).stem
-                assert source in sources.COMPILED_MODULES, value
+                source = Path(value.py_func.__code__.co_filename).resolve()
+                compiled = {sources.source_path(m) for m in sources.COMPILED_MODULES}
+                assert source in compiled, value
     assert found > 20
 
 
@@ -108,7 +113,7 @@ def test_the_model_runs_uncompiled_and_agrees_with_its_compiled_build():
 PACKED_DIVISIONS = """
 import numpy as np
 import frog_env
-from frog_env import integrator
+from frog_env.kernel import integrator
 model = frog_env.load_model()
 p = integrator.Parameters(*model._kernel_params[0])
 n, steps = 8, model.steps

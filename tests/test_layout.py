@@ -1,4 +1,4 @@
-"""Summaries and channels travel by name: their order in `frog_env.layout` is free."""
+"""Summaries and channels travel by name: their order in `frog_env.kernel.fields` is free."""
 
 import os
 import shutil
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import frog_env
-from frog_env import layout
+from frog_env.kernel import fields as layout
 
 STROKES = np.array([[0.6, 0.2, 0.8], [40.0, 55.0, 0.0], [0.1, -0.3, 0.0], [0.2, 0.0, 0.4]])
 
@@ -17,7 +17,7 @@ RUN = """
 import sys
 import numpy as np
 import frog_env
-from frog_env import layout
+from frog_env.kernel import fields as layout
 print(frog_env.__file__)
 print(",".join(layout.SUMMARIES))
 strokes = np.load(sys.argv[1])
@@ -40,13 +40,13 @@ def _results(model, strokes):
 
 def test_reordered_summaries_and_channels_give_the_same_results(tmp_path, model):
     """A copy of the package with SUMMARY_FIELDS and CHANNEL_FIELDS reversed (compiled
-    afresh: layout.py is in the cache's digest) returns the same bits for every field."""
+    afresh: kernel/fields.py is in the cache's digest) returns the same bits for every field."""
     shutil.copytree(
         Path(frog_env.__file__).parent,
         tmp_path / "frog_env",
         ignore=shutil.ignore_patterns("__pycache__"),
     )
-    path = tmp_path / "frog_env" / "layout.py"
+    path = tmp_path / "frog_env" / "kernel" / "fields.py"
     source = path.read_text()
     for names, fields in (("SUMMARIES", "SUMMARY_FIELDS"), ("CHANNELS", "CHANNEL_FIELDS")):
         line = f"{names} = tuple({fields})"

@@ -6,20 +6,20 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from frog_env import paper
 from frog_env.cli import main
-from frog_env.reproduce import reproduce
+from frog_env.research import calibration, sweeps
+from frog_env.research.reproduce import reproduce
 
 
 @pytest.fixture(scope="module")
 def table(model):
-    return paper.sweep(model, n=9, phases=(0.0, 0.2))
+    return sweeps.sweep(model, n=9, phases=(0.0, 0.2))
 
 
 def test_sweep_grid(model, table):
     n = 9
     assert len(table["peak_velocity"]) == 2 * n * n
-    assert set(paper.SWEEP_COLUMNS) <= set(table)
+    assert set(sweeps.SWEEP_COLUMNS) <= set(table)
     first = {k: v[: n * n] for k, v in table.items()}
     np.testing.assert_allclose(
         np.unique(first["peak_translational_velocity"]), np.linspace(0, 0.8, n)
@@ -69,7 +69,7 @@ def test_pls_shares_match_the_analytic_split():
         "peak_rotational_velocity": x2.ravel(),
         "y": (3 * z1 + z2).ravel(),
     }
-    shares = paper.pls_shares(synthetic, "y")
+    shares = sweeps.pls_shares(synthetic, "y")
     assert shares["translational"] == pytest.approx(0.9) and shares["rotational"] == pytest.approx(
         0.1
     )
@@ -79,7 +79,7 @@ def test_pls_shares_of_the_model_are_fractions(table):
     n = 9
     first = {k: v[: n * n] for k, v in table.items()}
     for column in ("peak_velocity", "glide_velocity", "com_work"):
-        shares = paper.pls_shares(first, column)
+        shares = sweeps.pls_shares(first, column)
         assert all(0 <= s <= 1 for s in shares.values())
         assert sum(shares.values()) == pytest.approx(1.0)
 
@@ -87,15 +87,17 @@ def test_pls_shares_of_the_model_are_fractions(table):
 def test_calibration_recovers_known_parameters(model, known_parameters):
     """Targets produced by the model itself at known parameters are fitted back."""
     truth, targets = known_parameters
-    bounds = {k: tuple(v["bounds"]) for k, v in paper.calibration_spec()["parameters"].items()}
-    fit = paper.fit_parameters(model, bounds, targets, starts=2)
+    bounds = {
+        k: tuple(v["bounds"]) for k, v in calibration.calibration_spec()["parameters"].items()
+    }
+    fit = calibration.fit_parameters(model, bounds, targets, starts=2)
     for key, value in truth.items():
         assert fit.parameters[key] == pytest.approx(value, rel=1e-4), key
     assert fit.cost < 1e-12 and not fit.on_bound
 
 
 def test_calibration_spec_bounds_hold_the_shipped_config(model):
-    spec = paper.calibration_spec()
+    spec = calibration.calibration_spec()
     for key, entry in spec["parameters"].items():
         section, name = key.split(".")
         low, high = entry["bounds"]
@@ -109,8 +111,8 @@ def test_report_lists_every_target(model, tmp_path):
     )
     text = (tmp_path / "report.md").read_text()
     data = json.loads((tmp_path / "report.json").read_text())
-    values = paper.target_values(model)
-    for target in paper.TARGETS:
+    values = calibration.target_values(model)
+    for target in calibration.TARGETS:
         assert target.description in text
         row = next(t for t in data["targets"] if t["name"] == target.name)
         assert row["paper"] == target.paper and row["model"] == values[target.name]
@@ -124,7 +126,7 @@ def test_report_lists_every_target(model, tmp_path):
         "deceleration_pct",
     ):
         assert (tmp_path / f"map_{column}.png").stat().st_size > 0
-    assert set(data["strokes"]) == set(paper.PAPER_STROKES)
+    assert set(data["strokes"]) == set(sweeps.PAPER_STROKES)
     assert sum(data["pls_shares"]["peak_velocity"].values()) == pytest.approx(1.0)
     # Both work readings: maps, and the efficiency of the stroke the paper names best,
     # rerun on its own under each reading.
@@ -136,9 +138,9 @@ def test_report_lists_every_target(model, tmp_path):
         assert profile["half_translation_full_rotation"] == pytest.approx(alone.efficiency)
         assert profile["full_rotation"]["max"] <= profile["map_max"]["value"]
     # Calibration: residual tables of both objectives, the conflicts with their numbers.
-    calibration = data["calibration"]
-    assert set(calibration["fits"]) == set(calibration["bound"]) == set(paper.OBJECTIVES)
-    floor = calibration["conflicts"]["no_negative_drag"]["deceleration_floor_pct"]
+    report = data["calibration"]
+    assert set(report["fits"]) == set(report["bound"]) == set(calibration.OBJECTIVES)
+    floor = report["conflicts"]["no_negative_drag"]["deceleration_floor_pct"]
     assert floor == pytest.approx(100 * (1 - 0.8 / np.cosh(np.pi / 2) ** 2 / 0.38))
     assert f"**{floor:.1f} %**" in text and "## The bound" in text
 

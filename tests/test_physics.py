@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from frog_env import hydrodynamics, kinematics, vecmath
-from frog_env.peaks import quintic_peak, sampled_extremum
+from frog_env.kernel import vecmath
+from frog_env.kernel.peaks import quintic_peak, sampled_extremum
+from frog_env.physics import hydrodynamics, kinematics
 
 
 def test_zero_stroke_follows_closed_form_quadratic_drag_decay(model):

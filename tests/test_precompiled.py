@@ -1,10 +1,15 @@
-"""The ahead-of-time kernels (frog_env.precompiled) are numba's JIT builds to the bit."""
+"""The ahead-of-time kernels (frog_env.compile.precompiled) are numba's JIT builds to the bit."""
 
 import numpy as np
 import pytest
 
 import frog_env
-from frog_env import integrator, precompiled, swim_rules
+from frog_env.compile import precompiled
+from frog_env.env import rules
+from frog_env.kernel import integrator
+
+# Every entry point built at install: the kernel's and the env's.
+ENTRY_POINTS = {**integrator.ahead_of_time(), **rules.ahead_of_time()}
 
 
 def test_the_installed_package_runs_its_ahead_of_time_kernels():
@@ -14,8 +19,7 @@ def test_the_installed_package_runs_its_ahead_of_time_kernels():
 
 
 def _builds(name):
-    module, function = precompiled.ENTRY_POINTS[name]
-    jit_build = getattr({"integrator": integrator, "swim_rules": swim_rules}[module], function)
+    jit_build, _ = ENTRY_POINTS[name]
     aot_build = precompiled.entry(name, None)
     assert aot_build is not None and aot_build is not jit_build
     return aot_build, jit_build
@@ -50,16 +54,16 @@ def test_integrate_serial(overrides, with_work):
 def test_stroke_of_action():
     aot_build, jit_build = _builds("stroke_of_action")
     rng = np.random.default_rng(8)
-    for rules in ((1.5, 90.0, np.nan, np.nan, 0.1), (1.5, 90.0, 0.2, 2.0, 0.0)):
+    for action_rules in ((1.5, 90.0, np.nan, np.nan, 0.1), (1.5, 90.0, 0.2, 2.0, 0.0)):
         for action in rng.uniform(-1.5, 1.5, (200, 4)):
-            _assert_same_bits(aot_build(*action, rules), jit_build(*action, rules))
+            _assert_same_bits(aot_build(*action, action_rules), jit_build(*action, action_rules))
 
 
 def test_after_stroke_for_every_reward():
     aot_build, jit_build = _builds("after_stroke")
     p_values = tuple(frog_env.load_model().params)
     rng = np.random.default_rng(9)
-    for code in range(len(swim_rules.REWARDS)):
+    for code in range(len(rules.REWARDS)):
         for strokes_done in (0, 1, 2):
             stroke = tuple(rng.uniform(0.05, 1.0, 6))
             episode = tuple(rng.uniform(0.0, 1.0, 3))
@@ -106,11 +110,12 @@ def test_simulate_batch_takes_other_dtypes_and_views_as_float64(model):
 STAND_INS = """
 import copy, pickle
 import numpy as np
-from frog_env import jit, swim_rules
-assert isinstance(swim_rules.first_observations, jit.LazyDispatcher)
+from frog_env.compile import jit
+from frog_env.env import rules
+assert isinstance(rules.first_observations, jit.LazyDispatcher)
 speeds = np.array([0.5, 20.0])
-for clone in (copy.deepcopy(swim_rules.first_observations),
-              pickle.loads(pickle.dumps(swim_rules.first_observations))):
+for clone in (copy.deepcopy(rules.first_observations),
+              pickle.loads(pickle.dumps(rules.first_observations))):
     print(clone(speeds).tolist())
 """
 
@@ -122,5 +127,5 @@ def test_a_compiled_function_before_numba_is_imported_copies_and_pickles():
     out = subprocess.run(
         [sys.executable, "-c", STAND_INS], capture_output=True, text=True, check=True
     ).stdout.split("\n")
-    row = str(swim_rules.first_observations(np.array([0.5, 20.0])).tolist())
+    row = str(rules.first_observations(np.array([0.5, 20.0])).tolist())
     assert out[:2] == [row, row]

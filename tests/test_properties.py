@@ -190,7 +190,7 @@ def test_integer_options_are_integers_in_range_or_refused(option, text):
 @settings(max_examples=150)
 def test_training_config_is_valid_or_one_line_error_naming_the_file(changes):
     pytest.importorskip("stable_baselines3")
-    from frog_agents.train import RunConfigError, load_run_config
+    from frog_env.agents.train import RunConfigError, load_run_config
 
     block = {"n_envs": 2, "n_timesteps": 64, "policy": "MlpPolicy", **changes}
     try:

@@ -10,7 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
-from frog_env.swim_env import FrogSwimEnv
+from frog_env.env.single import FrogSwimEnv
 
 NEW_REWARDS = [
     "cost_peak_velocity",

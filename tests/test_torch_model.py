@@ -10,7 +10,7 @@ torch = pytest.importorskip("torch")
 
 import frog_env  # noqa: E402
 from frog_env.model import SUMMARY_FIELDS  # noqa: E402
-from frog_env.paper import PAPER_STROKES, paper_strokes  # noqa: E402
+from frog_env.research.sweeps import PAPER_STROKES, paper_strokes  # noqa: E402
 from frog_env.torch_model import load_torch_model  # noqa: E402
 from frog_env.torch_model.model import linear_width_moments, prescribed_foot, rk4_step  # noqa: E402
 

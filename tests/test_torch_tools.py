@@ -9,7 +9,7 @@ torch = pytest.importorskip("torch")
 
 import frog_env  # noqa: E402
 from frog_env.cli import main  # noqa: E402
-from frog_env.torch_model import optimize, sensitivity  # noqa: E402
+from frog_env.research import optimize, sensitivity  # noqa: E402
 
 torch.set_num_threads(1)
 MASSES = ("fluid.density", "body.mass", "leg.thigh_mass", "leg.shank_mass", "leg.foot_mass")

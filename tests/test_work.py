@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, simpson
 
-from frog_env import hydrodynamics, kinematics, leg
+from frog_env.physics import hydrodynamics, kinematics, leg
 
 
 def _leg_kinematics(model, t, trans):
@@ -302,9 +302,9 @@ def test_efficiency_map_follows_the_papers_fig_8c(model):
     """The paper on Fig. 8C: efficiency is "almost entirely a function of rotational
     velocity, with maximal efficiency predicted for strokes with maximum rotational velocity
     and ~50% maximum translational velocity" (33 x 33 map at phase 0, from rest)."""
-    from frog_env import paper
+    from frog_env.research import sweeps
 
-    table = paper.sweep(model, 33)
-    assert paper.pls_shares(table, "efficiency")["rotational"] >= 0.9
+    table = sweeps.sweep(model, 33)
+    assert sweeps.pls_shares(table, "efficiency")["rotational"] >= 0.9
     at_half_translation = model.simulate(0.4, 60.0, series=False).efficiency
     assert at_half_translation >= 0.95 * table["efficiency"].max()

@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("rl_zoo3")
-from frog_agents.train import load_run_config  # noqa: E402
-
+from frog_env.agents.train import load_run_config  # noqa: E402
 from frog_env.config import shipped_configs  # noqa: E402
 
 CONFIG = shipped_configs()["ppo_peak_velocity"]

@@ -1,0 +1,118 @@
+"""`frogswim`: the command line of frog_env.
+
+    frogswim stroke --trans 0.8 --rot 60 [--phase 0.2] [--v0 0] [--json] [--series s.csv]
+    frogswim animate --trans 0.8 --rot 60 [--phase 0.2] --out stroke.gif
+    frogswim configs [NAME]
+
+Bad arguments and inputs print one line, ``frogswim: error: ...``, and exit with code 2;
+all of them are checked before the first file is written. Ctrl-C prints
+``frogswim: interrupted`` and exits with 130 (SIGTERM: ``frogswim: terminated``, 143). Every
+file is written through `frog_env.io`, so an interrupted command leaves no truncated file.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import signal
+import sys
+import threading
+
+from ..config import ConfigError
+from .commands import UsageError
+from .parser import build_parser
+
+__all__ = ["UsageError", "build_parser", "main"]
+
+EXIT_USAGE = 2
+
+
+EXIT_INTERRUPTED = 128 + signal.SIGINT
+
+
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+# The optional extras of pyproject.toml, with the modules each provides (import names).
+EXTRAS = {
+    "analysis": ("sklearn",),
+    "agents": ("stable_baselines3", "torch", "tensorboard", "rich"),
+    "experiments": ("ray",),
+}
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that temporary files are removed on the way out."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
+def missing_extra(extras: tuple[str, ...]) -> str | None:
+    """The first of `extras` whose modules are not all installed, or None."""
+    for extra in extras:
+        if any(importlib.util.find_spec(module) is None for module in EXTRAS[extra]):
+            return extra
+    return None
+
+
+def extra_of(module: str) -> str | None:
+    """The extra that installs the top-level module `module`, if any."""
+    return next((extra for extra, modules in EXTRAS.items() if module in modules), None)
+
+
+def _error(message: str) -> int:
+    print("frogswim: error: " + " ".join(str(message).split()), file=sys.stderr)
+    return EXIT_USAGE
+
+
+def _stopped(exc: BaseException) -> int:
+    """The one line and exit code of a Ctrl-C (130) or a SIGTERM (143)."""
+    if isinstance(exc, KeyboardInterrupt):
+        print("frogswim: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print("frogswim: terminated", file=sys.stderr)
+    return EXIT_TERMINATED
+
+
+def _signal_behind(exc: BaseException | None) -> BaseException | None:
+    """The KeyboardInterrupt or Terminated that `exc` was raised from, if any (pybind11
+    modules, such as matplotlib's contourpy, turn one raised during their import into an
+    ImportError)."""
+    while exc is not None:
+        if isinstance(exc, (KeyboardInterrupt, Terminated)):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
+    try:
+        args = build_parser().parse_args(argv)
+        extra = missing_extra(getattr(args, "extras", ()))
+        if extra:
+            return _error(
+                f"frogswim {args.command} needs the {extra} extra: pip install 'frog_env[{extra}]'"
+            )
+        args.func(args)
+    except (KeyboardInterrupt, Terminated) as exc:
+        return _stopped(exc)
+    except ModuleNotFoundError as exc:
+        extra = extra_of((exc.name or "").partition(".")[0])
+        hint = f"pip install 'frog_env[{extra}]'" if extra else "install it"
+        return _error(f"{exc.name} is not installed ({hint})")
+    except ImportError as exc:  # a signal during a C extension's import comes wrapped in one
+        signal_exc = _signal_behind(exc)
+        if signal_exc is None:
+            raise
+        return _stopped(signal_exc)
+    except (UsageError, ConfigError, ValueError) as exc:
+        return _error(str(exc))
+    except OSError as exc:
+        return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
+    return 0

@@ -1,0 +1,341 @@
+"""The work of each `frogswim` command: `cmd_<name>(args)` runs it from its parsed
+arguments (`frog_env.cli.parser`). Each imports what it needs when it runs, so that a
+command loads only its own dependencies (no torch for `stroke`)."""
+
+from __future__ import annotations
+
+import csv
+import functools
+import math
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+from .. import io
+from ..config import key_reference, shipped_configs
+from ..model import SUMMARY_FIELDS, field_reference, load_model
+
+SERIES_COLUMNS = (
+    "t",
+    "velocity",
+    "thrust",
+    "thrust_drag",
+    "thrust_added_mass",
+    "thrust_translational",
+    "thrust_rotational",
+    "foot_translational_velocity",
+    "foot_rotational_velocity",
+    "foot_angle",
+)
+
+
+IMPULSE_PARTS = ("total", "translational", "rotational", "drag", "added_mass")
+
+
+class UsageError(Exception):
+    """A bad command-line argument; reported in one line with exit code 2."""
+
+
+def stroke_json(summary: dict) -> dict:
+    """One stroke's summaries as `frogswim stroke --json` prints them."""
+    out = dict(summary)
+    out["impulse"] = {part: summary[f"impulse_{part}"] for part in IMPULSE_PARTS}
+    if "joint_work" in summary:
+        out["joint_work_by_joint"] = {
+            j: summary[f"joint_work_{j}"] for j in ("hip", "knee", "ankle")
+        }
+    return out
+
+
+def write_series(path: str, res) -> None:
+    columns = [res.t] + [res[name] for name in SERIES_COLUMNS[1:]]
+    with io.atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(SERIES_COLUMNS)
+        writer.writerows(np.column_stack(columns).tolist())
+
+
+def _table(summary: dict) -> str:
+    inputs = (
+        ("trans", "m/s", "peak foot translational velocity"),
+        ("rot", "rad/s", "peak foot rotational velocity"),
+        ("phase", "1", "rotation lag, fraction of the stroke"),
+        ("v0", "m/s", "initial body velocity"),
+    )
+    rows = list(inputs) + [(k, u, d) for k, (u, d) in SUMMARY_FIELDS.items() if k in summary]
+    width = max(len(k) for k, _, _ in rows)
+    return "\n".join(f"{k:<{width}}  {summary[k]:>12.6g}  {u:<6} {d}" for k, u, d in rows)
+
+
+def _output_file(path: str | None, option: str = "--out") -> None:
+    if path is not None and Path(path).is_dir():
+        raise UsageError(f"{option} {path} is a directory; give a file name")
+
+
+def _output_folder(path: str) -> None:
+    if Path(path).exists() and not Path(path).is_dir():
+        raise UsageError(f"--out {path} is a file; give a directory")
+
+
+def cmd_stroke(args) -> None:
+    _output_file(args.series, "--series")
+    model = load_model(args.config)
+    res = model.simulate(
+        args.trans, args.rot, args.phase, args.v0, series=bool(args.series), work=not args.no_work
+    )
+    summary = res.summary()
+    text = io.json_text(stroke_json(summary)) if args.json else _table(summary)
+    if args.series:
+        write_series(args.series, res)
+    print(text)
+
+
+def cmd_animate(args) -> None:
+    from ..env.rendering import save_animation, stroke_frames
+
+    _output_file(args.out)
+    model = load_model(args.config)
+    model.simulate(args.trans, args.rot, args.phase)  # validates the stroke (and its reach)
+    save_animation(stroke_frames(model, args.trans, args.rot, args.phase, args.frames), args.out)
+    print(f"wrote {args.out} ({args.frames} frames)")
+
+
+def _distinct_phases(phases: list[float]) -> list[float]:
+    """--phase values, each named differently in the map file names (`phase{p:g}`)."""
+    names = [f"{p:g}" for p in phases]
+    for p, name in zip(phases, names, strict=True):
+        if not math.isfinite(p) or not -1 <= p <= 1:
+            raise UsageError(f"--phase must lie in [-1, 1] (got {p})")
+        if names.count(name) > 1:
+            raise UsageError(f"--phase {name} is given twice")
+    return phases
+
+
+def cmd_sweep(args) -> None:
+    from ..research import figures, sweeps
+
+    _output_folder(args.out)
+    phases = _distinct_phases(args.phase)
+    model = load_model(args.config)
+    table = sweeps.sweep(model, n=args.n, phases=phases)
+    out = Path(args.out)
+    sweeps.write_sweep_csv(out / "sweep.csv", table)
+    for phase in args.phase:
+        for column in figures.MAPS:
+            figures.performance_map(
+                table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase
+            )
+    print(f"wrote {out / 'sweep.csv'} ({len(table['peak_velocity'])} strokes) and maps")
+
+
+def cmd_calibrate(args) -> None:
+    from ..research import calibration
+
+    _output_file(args.out)
+    spec = calibration.calibration_spec(args.spec)
+    model = load_model(args.config)
+    if args.bound:
+        fits = list(calibration.calibration_bound(model, spec, starts=args.starts).values())
+    else:
+        fits = calibration.calibrate(model, spec, starts=args.starts, objective=args.objective)
+    print(calibration_text(fits))
+    if args.out:
+        io.write_json(args.out, [f.to_dict() for f in fits])
+        print(f"wrote {args.out}")
+
+
+def calibration_text(fits) -> str:
+    from ..research.calibration import TARGETS
+
+    labels = [f"{f.reading}, {f.objective}" for f in fits]
+    width = max(len(label) for label in labels) + 2
+    lines = ["Targets (docs/model.md §7): paper, and the model (error) for each fit"]
+    lines.append(f"{'':<44}{'paper':>8}" + "".join(f"{label:>{width}}" for label in labels))
+    for t in TARGETS:
+        row = f"{t.name:<44}{t.paper:>8g}"
+        row += "".join(
+            f"{f.model_values[t.name]:>{width - 10}.3f} ({f.errors_pct()[t.name]:+5.1f}%)"
+            for f in fits
+        )
+        lines.append(row)
+    lines.append("")
+    for f in fits:
+        lines.append(
+            f"reading {f.reading}, {f.objective}: worst residual {f.worst_pct:.2f} %, "
+            f"cost 0.5 sum r^2 = {f.cost:.4g} ({f.evaluations} model evaluations)"
+        )
+        for key, value in f.parameters.items():
+            low, high = f.bounds[key]
+            flag = f"  ON {f.on_bound[key].upper()} BOUND" if key in f.on_bound else ""
+            lines.append(f"  {key:<24} {value:.5g}   bounds [{low:g}, {high:g}]{flag}")
+    return "\n".join(lines)
+
+
+def cmd_reproduce(args) -> None:
+    from ..research.reproduce import reproduce
+
+    _output_folder(args.out)
+    report = reproduce(
+        load_model(args.config), args.out, n=args.n, draws=args.draws, config=args.config
+    )
+    worst = max(abs(t["error_pct"]) for t in report["targets"])
+    print(
+        f"wrote {args.out}/report.md, report.json, sweep.csv and figures in "
+        f"{report['seconds']:.1f} s; largest calibration-target error {worst:.1f} %"
+    )
+
+
+def cmd_train(args) -> None:
+    from frog_env.agents.train import train
+
+    model = train(
+        args.config,
+        args.out,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        resume=args.resume,
+        overwrite=args.overwrite,
+    )
+    print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / 'model.zip'}")
+
+
+def cmd_evaluate(args) -> None:
+    from frog_env.agents.evaluate import evaluate
+
+    result = evaluate(args.run_dir)
+    if args.json:
+        print(io.json_text(result))
+    else:
+        print((Path(args.run_dir) / "evaluation.md").read_text())
+
+
+def cmd_sensitivity(args) -> None:
+    from ..research import sensitivity
+
+    strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
+    if args.draws == 1 or args.draws < 0:
+        raise UsageError(f"--draws must be 0 (no C_D check) or >= 2 (got {args.draws})")
+    table = sensitivity.sensitivity_table(
+        args.config, strokes, cd_check=args.draws > 0, draws=args.draws
+    )
+    if args.out:
+        io.write_json(Path(args.out) / "sensitivity.json", table)
+        sensitivity.sensitivity_figure(table, Path(args.out) / "sensitivity.png")
+    print(io.json_text(table) if args.json else sensitivity.sensitivity_text(table))
+
+
+def cmd_optimize(args) -> None:
+    from ..research import optimize
+
+    result = optimize.optimize(args.reward, args.config, args.fixed_phase, args.starts)
+    print(io.json_text(result) if args.json else optimize.optimize_text(result))
+
+
+def config_summary(path: Path, width: int = 90) -> str:
+    """A shipped config's opening comment, shortened to `width`."""
+    comment = []
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        comment.append(line.lstrip("# ").strip())
+    return textwrap.shorten(" ".join(comment), width, placeholder=" ...")
+
+
+def cmd_configs(args) -> None:
+    configs = shipped_configs()
+    if args.keys:
+        print(key_reference(), end="")
+        return
+    if args.fields:
+        print(field_reference(), end="")
+        return
+    if args.name:
+        if args.name.removesuffix(".yaml") not in configs:
+            raise UsageError(f"no shipped config {args.name!r} (shipped: {', '.join(configs)})")
+        print(configs[args.name.removesuffix(".yaml")].read_text(), end="")
+        return
+    width = max(len(name) for name in configs)
+    for name, path in configs.items():
+        print(f"{name:<{width}}  {config_summary(path)}")
+
+
+def cmd_warmup(args) -> None:
+    """Compile (or load from the cache) the kernels of every public call: one stroke and a
+    batch (the serial and the threaded kernel), the env and the vector env, one step each;
+    say whether the ahead-of-time kernels (frog_env.precompiled) serve the single env."""
+    import time
+
+    import gymnasium as gym
+
+    from ..compile import precompiled
+    from ..compile.jit import cache_in_use, compile_counts
+
+    batch = 256  # strokes, past the size from which the threaded kernel runs
+    start = time.perf_counter()
+    model = load_model()
+    model.simulate(0.5, 30.0)
+    model.simulate([0.5] * batch, 30.0)
+    env = gym.make("FrogSwim-v0")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    for n in (1, batch):
+        envs = gym.make_vec("FrogSwim-v0", num_envs=n, vectorization_mode="vector_entry_point")
+        envs.reset(seed=0)
+        envs.step(envs.action_space.sample())
+        envs.close()
+    compiled, loaded = compile_counts()
+    print(
+        f"compiled {compiled} and loaded {loaded} kernels in "
+        f"{time.perf_counter() - start:.1f} s; cache: {cache_in_use() or 'none (in memory)'}"
+    )
+    if precompiled.in_use():
+        print("ahead-of-time kernels: in use (a single env starts without compiling)")
+    else:
+        print(
+            "ahead-of-time kernels: not in use (not built, or built from other sources: "
+            "reinstall to rebuild them); a fresh cache compiles before the first step"
+        )
+
+
+def cmd_experiment(args) -> None:
+    from frog_env.agents.experiment import run_experiment
+
+    summary = run_experiment(args.config, args.out, address=args.address, num_cpus=args.num_cpus)
+    print(
+        f"{summary['finished']} of {summary['trials']} trials finished; "
+        f"wrote {Path(args.out) / 'results.csv'} and summary.md"
+    )
+
+
+def cmd_biology(args) -> None:
+    from ..research.biology import write_report
+
+    _output_folder(args.out)
+    command = (
+        f"frogswim biology --out {args.out} --grid {' '.join(map(str, args.grid))} "
+        f"--replicates {args.replicates} --seed {args.seed}"
+        + (f" --config {args.config}" if args.config else "")
+    )
+    command += " --ppo" if args.ppo else ""
+    command += f" --ppo-timesteps {args.ppo_timesteps}" if args.ppo_timesteps else ""
+    ppo = None
+    if args.ppo:
+        from ..agents.biology import ppo_subset
+
+        ppo = functools.partial(
+            ppo_subset, config=args.config, timesteps=args.ppo_timesteps, seed=args.seed
+        )
+    result = write_report(
+        load_model(args.config),
+        args.out,
+        grid=tuple(args.grid),
+        replicates=args.replicates,
+        seed=args.seed,
+        command=command,
+        ppo=ppo,
+    )
+    print(
+        f"wrote {Path(args.out) / 'biology.md'}, biology.json and figures in "
+        f"{result['seconds']:.1f} s. {result['verdict']['text']}"
+    )

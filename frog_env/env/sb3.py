@@ -1,0 +1,97 @@
+"""Stable-Baselines3 adapter: `FrogSwimVecEnv`, an SB3 `VecEnv` over the native batched env.
+
+It behaves like ``DummyVecEnv([lambda: gym.make("FrogSwim-v0", **env_kwargs)] * num_envs)``
+(finished episodes reset within the step, `terminal_observation` and `TimeLimit.truncated`
+in their infos, `reset_infos`, env i seeded by `seed(...)`'s i-th seed), but steps all envs
+in one batched `simulate`.
+
+This module imports stable-baselines3 (and so torch); `import frog_env` does not.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+
+from .vector import FrogSwimVectorEnv
+
+
+class FrogSwimVecEnv(VecEnv):
+    """`num_envs` FrogSwim-v0 envs for SB3; `env_kwargs` as `gym.make("FrogSwim-v0", ...)`."""
+
+    def __init__(self, num_envs: int = 1, **env_kwargs: Any):
+        self.vector_env = FrogSwimVectorEnv(num_envs=num_envs, **env_kwargs)
+        super().__init__(
+            num_envs, self.vector_env.single_observation_space, self.vector_env.single_action_space
+        )
+        self.render_mode = self.vector_env.render_mode
+        self.metadata = self.vector_env.metadata
+        self._actions: np.ndarray | None = None
+
+    def reset(self) -> np.ndarray:
+        obs, info = self.vector_env.reset(seed=self._seeds)
+        self.reset_infos = [{"v0": float(v)} for v in info["v0"]]
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions).reshape(self.num_envs, -1)
+
+    def step_wait(self):
+        last_obs, rewards, dones, info = self.vector_env.step_strokes(self._actions)
+        obs = self.vector_env.reset_envs(dones) if dones.any() else last_obs
+        clipped = info.pop("action_clipped").tolist()
+        keys = list(info)
+        rows = np.array([info[k] for k in keys]).T.tolist()  # one conversion for all
+        infos = [dict(zip(keys, row, strict=True)) for row in rows]
+        speeds = self.vector_env.speeds
+        for i in np.flatnonzero(dones):
+            infos[i]["terminal_observation"] = last_obs[i]
+            self.reset_infos[i] = {"v0": float(speeds[i])}
+        for env_info, was_clipped in zip(infos, clipped, strict=True):
+            env_info["action_clipped"] = was_clipped
+            env_info["TimeLimit.truncated"] = False  # episodes end by termination only
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.vector_env.close()
+
+    def get_images(self):
+        frames = self.vector_env.render()
+        return list(frames) if frames is not None else [None] * self.num_envs
+
+    def _target(self, indices: VecEnvIndices) -> list[int]:
+        """The env indices of `indices` (None: all), checked as DummyVecEnv's list lookup."""
+        targets = list(self._get_indices(indices))
+        for i in targets:
+            if not -self.num_envs <= i < self.num_envs:
+                raise IndexError(f"env index {i} out of range for {self.num_envs} envs")
+        return targets
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """The attribute of each env of `indices`: the envs share the native env's
+        attributes, so each gets the same value."""
+        return [getattr(self.vector_env, attr_name)] * len(self._target(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Set an attribute of the envs of `indices`. The envs share one native env, so only
+        all of them at once; a subset is a ValueError rather than a silent change of all."""
+        targets = self._target(indices)
+        if sorted(i % self.num_envs for i in targets) != list(range(self.num_envs)):
+            raise ValueError(
+                f"set_attr({attr_name!r}, indices={indices!r}): the {self.num_envs} "
+                "envs share their attributes; set them for all (indices=None)"
+            )
+        setattr(self.vector_env, attr_name, value)
+
+    def env_method(
+        self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs
+    ) -> list[Any]:
+        result = getattr(self.vector_env, method_name)(*method_args, **method_kwargs)
+        return [result] * len(self._target(indices))
+
+    def env_is_wrapped(self, wrapper_class, indices: VecEnvIndices = None) -> list[bool]:
+        return [False] * len(self._target(indices))

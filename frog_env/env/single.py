@@ -1,0 +1,278 @@
+"""`FrogSwim-v0`: choose the power strokes of a swimming *Xenopus laevis*.
+
+The physics is `frog_env.model` (docs/model.md); the task's rules are `frog_env.swim_rules`,
+its arguments `frog_env.swim_task`. This module holds the single env, `FrogSwimEnv`, and
+names the vector env `FrogSwimVectorEnv` (`frog_env.swim_vector_env`), the registered
+vector entry point.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.error import ResetNeeded
+
+from ..compile import precompiled
+from ..config import Config
+from ..model import FrogModel
+from . import rules
+from .rules import checked_actions
+from .task import FrogSwimTask
+from .vector import FrogSwimVectorEnv
+
+# The rules a step calls from Python, ahead-of-time builds where they can be used.
+after_stroke = precompiled.entry("after_stroke", rules.after_stroke)
+first_observations = precompiled.entry("first_observations", rules.first_observations)
+stroke_of_action = precompiled.entry("stroke_of_action", rules.stroke_of_action)
+
+__all__ = ["FrogSwimEnv", "FrogSwimVectorEnv"]
+
+
+class FrogSwimEnv(FrogSwimTask, gym.Env):
+    r"""
+    ## Description
+    A frog (*Xenopus laevis*) swims by kicking both webbed feet back in a power stroke.
+    Each step is one whole power stroke of prescribed foot kinematics (Richards 2008,
+    J. Exp. Biol. 211:3181; the model is docs/model.md): the agent chooses how fast the feet
+    translate aft, how fast they rotate, and how far the rotation lags the translation.
+    A blade-element model of the feet gives the thrust, a forward-dynamics model the
+    body's velocity over the stroke, inverse dynamics of the legs the joint work. The
+    default episode is the paper's protocol: one stroke from rest.
+
+    ## Notes
+    Physical parameters come from `config` (default `configs/xenopus.yaml`): peak foot
+    velocities are bounded by `stroke.max_translational_velocity` ($V_{t,max}$ = 0.8 m/s)
+    and `stroke.max_rotational_velocity` ($W_{r,max}$ = 60 rad/s); the stroke lasts
+    `stroke.duration` s whatever the action. A config whose strongest strokes (V_t,max,
+    W_r,max, from the highest start speed) leave the model's validated range
+    (docs/numerics.md §8) is a `ValueError` when the env is made, not in mid-training.
+
+    ## Action Space
+    `Box(-1, 1, (3,), float32)`, or `(4,)` with `glide_action=True`, mapped linearly;
+    actions outside the box are clipped (`info["action_clipped"]` says so). Any real dtype
+    is accepted (float16/32/64, ints); NaN, inf, bool, str or object elements are a
+    `ValueError`.
+
+    | Num | Action                                  | Min | Max | Maps to                  | Unit  |
+    |-----|-----------------------------------------|-----|-----|--------------------------|-------|
+    | 0   | peak aft foot translational velocity    | -1  | 1   | [0, V_t,max]             | m/s   |
+    | 1   | peak foot rotational velocity           | -1  | 1   | [0, W_r,max]             | rad/s |
+    | 2   | rotation lag behind translation (phase) | -1  | 1   | [-0.5, 0.5] of stroke*   | 1     |
+    | 3   | glide before the next stroke**          | -1  | 1   | [0, `max_glide`]         | s     |
+
+    \* or `fixed_phase`, if set; \*\* with `glide_action=True` only.
+
+    `env.unwrapped.action_to_stroke(action)` and `stroke_to_action(trans, rot, phase[, glide])`
+    convert between the two.
+
+    ## Observation Space
+    `Box(float32, (4,))`:
+
+    | Num | Observation                                       | Min  | Max | Unit |
+    |-----|---------------------------------------------------|------|-----|------|
+    | 0   | body speed at the start of the next stroke        | -10  | 10  | m/s  |
+    | 1   | fraction of the episode's strokes still to come   | 0    | 1   | 1    |
+    | 2   | peak velocity of the last stroke (0 before any)   | -10  | 10  | m/s  |
+    | 3   | glide velocity of the last stroke (0 before any)  | -10  | 10  | m/s  |
+
+    Speeds are clipped to +-10 m/s, far beyond any stroke of the model (`info` keeps the
+    unclipped values).
+
+    ## Rewards
+    One term, chosen by `reward`, of the stroke just swum (all from `model.simulate`;
+    d = the distance of the stroke plus the glide after it, W = the stroke's joint work of
+    both legs under the config's `readings.work`, docs/model.md §5). The formulas of the
+    stroke-cost rewards are those of `frog_env.objectives` (docs/biology.md):
+    - `"peak_velocity"`: the largest body velocity in the stroke, m/s;
+    - `"glide_velocity"`: the body velocity at the stroke's end, entering the glide, m/s;
+    - `"efficiency"`: COM work / W (0 when W is not positive);
+    - `"distance"`: d, m;
+    - `"target_speed"`: -|v - target_speed|, v the speed the stroke (and its glide) hands
+      on to the next stroke, m/s: reach a cruising speed quickly and hold it;
+    - `"cost_peak_velocity"` / `"cost_glide_velocity"`: the peak (glide) velocity -
+      `cost_weight` * W / W_ref, m/s, where W_ref is the joint work of the reference stroke
+      (V_t,max, W_r,max, phase 0, from rest; `objectives.reference_work`): one reference
+      stroke's work costs `cost_weight` m/s;
+    - `"economy"`: d / W, m/J (0 when W is not positive);
+    - `"power_limited_peak_velocity"`: the peak velocity while the stroke's peak joint power
+      P (the largest over the stroke of the summed |M omega| of all joints, W) is at most
+      `power_cap`; above it, peak * (power_cap / P)^8 (`objectives.power_limited_speed`): a
+      steep penalty that keeps the best stroke within the cap and still shows the way back;
+    - `"distance_per_time"` / `"distance_per_work"`: objectives of the whole episode, D / T
+      (m/s) or D / W_total (m/J, 0 while W_total is not positive), with D, T and W_total
+      the episode's distance, time (strokes' `stroke.duration` plus glides) and joint work.
+      Each step's reward is the change its stroke (and glide) makes to the ratio of the
+      totals so far (the first step's, the ratio itself), so an episode's undiscounted
+      return is exactly its D / T or D / W_total.
+    `"efficiency"` follows the config's `readings.work` (docs/model.md §5): under the default
+    `absolute` reading it is finite and below 1 over the whole action box, phase included
+    (negative for a stroke that ends behind its start); under
+    `net` the signed joint work can cross zero and the ratio is unbounded there.
+    `info` holds every summary of the stroke (`model.simulate(...).summary()`, e.g.
+    `info["peak_velocity"]`, `info["impulse_rotational"]`; the work summaries only with the
+    rewards that need the legs' inverse dynamics: efficiency, the cost rewards, economy,
+    power-limited and distance_per_work), the stroke in physical units (`trans`, `rot`,
+    `phase`, `v0`), `glide_duration` (the glide after it, s; 0 after the last stroke),
+    `glide_end_speed`, `glide_distance`, `action_clipped`, `reward_peak_velocity`,
+    `reward_glide_velocity`, `reward_distance` and `reward_target_speed`, and the episode's
+    totals so far `episode_distance`, `episode_time` (and `episode_joint_work` with work),
+    so that rewards can be recombined offline.
+
+    ## Starting State
+    The body's speed is `start_speed` (default 0: from rest, as in all the paper's
+    sweeps), or uniform in a `(low, high)` range drawn from the env's seeded generator.
+    Nothing else is random: the dynamics are deterministic.
+
+    ## Episode End
+    ### Termination
+    After `strokes` strokes. Each stroke but the last is followed by a passive glide under
+    body drag (`glide_duration` s, or with `glide_action=True` the action's own glide),
+    whose end speed starts the next stroke. A `step` after the last stroke without a
+    `reset` raises `gymnasium.error.ResetNeeded`.
+    ### Truncation
+    None (an episode is `strokes` steps long).
+
+    ## Arguments
+    `gym.make("FrogSwim-v0", ...)` (or `"frog_env:FrogSwim-v0"`, which imports the package):
+
+    | Parameter        | Type            | Default           | Description                       |
+    |------------------|-----------------|-------------------|-----------------------------------|
+    | `reward`         | str             | `"peak_velocity"` | one of the Rewards above          |
+    | `strokes`        | int             | `1`               | power strokes per episode         |
+    | `glide_duration` | float           | `0.0`             | s of glide after each stroke (1)  |
+    | `config`         | str, dict, Config, FrogModel, None | `None` | as `frog_env.load_model` |
+    | `start_speed`    | float or pair   | `0.0`             | m/s at reset, or a uniform range  |
+    | `render_mode`    | str or None     | `None`            | `"rgb_array"`: top view (2)       |
+    | `fixed_phase`    | float or None   | `None`            | lag of every stroke (3)           |
+    | `target_speed`   | float           | `0.5`             | m/s, for `"target_speed"`         |
+    | `cost_weight`    | float           | `1.0`             | m/s per W_ref, `cost_*` rewards   |
+    | `power_cap`      | float or None   | `None`            | W, power-limited reward (4)       |
+    | `glide_action`   | bool            | `False`           | action 3 sets each glide (5)      |
+    | `max_glide`      | float           | `0.5`             | s, longest glide of action 3 (6)  |
+
+    (1) 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in [-0.5, 0.5];
+    action 2 then ignored. (4) None: half the reference stroke's peak joint power. (5) a
+    stroke-and-glide rhythm. (6) in (0, 10]. `config=None` is the shipped defaults;
+    `start_speed` and `target_speed` lie in [0, 10] m/s; `cost_weight` is any finite number.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(
+        self,
+        reward: str = "peak_velocity",
+        strokes: int = 1,
+        glide_duration: float = 0.0,
+        config: str | dict | Config | FrogModel | None = None,
+        start_speed: float | tuple[float, float] = 0.0,
+        render_mode: str | None = None,
+        fixed_phase: float | None = None,
+        target_speed: float = 0.5,
+        cost_weight: float = 1.0,
+        power_cap: float | None = None,
+        glide_action: bool = False,
+        max_glide: float = 0.5,
+    ):
+        self._setup(
+            reward,
+            strokes,
+            glide_duration,
+            config,
+            start_speed,
+            render_mode,
+            fixed_phase,
+            target_speed,
+            cost_weight,
+            power_cap,
+            glide_action,
+            max_glide,
+        )
+        self.action_space = self._single_action_space
+        self.observation_space = self._single_observation_space
+        self._speed, self._strokes_done, self._last_stroke = 0.0, 0, None
+        self._episode = (0.0, 0.0, 0.0)  # distance, time, joint work so far
+        self._renderer = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        low, high = self._start_speed
+        self._speed = float(self.np_random.uniform(low, high)) if high > low else low
+        self._strokes_done, self._last_stroke, self._episode = 0, None, (0.0, 0.0, 0.0)
+        return first_observations(np.array([self._speed]))[0], {"v0": self._speed}
+
+    def step(self, action):
+        if self._strokes_done >= self._strokes:
+            raise ResetNeeded(
+                f"the episode ended after its {self._strokes} stroke(s); call reset() before step()"
+            )
+        values = checked_actions(action, (self._action_size,)).tolist()
+        if not all(math.isfinite(x) for x in values):
+            raise ValueError(f"action must be finite (got {values})")
+        a3 = float(values[3]) if self._glide_action else 0.0
+        trans, rot, phase, glide_time, clipped = stroke_of_action(
+            float(values[0]), float(values[1]), float(values[2]), a3, self._rules
+        )
+        info = self._model.simulate(
+            trans, rot, phase, self._speed, series=False, work=self._with_work
+        ).summary()
+        work = self._with_work
+        stroke = (
+            info["peak_velocity"],
+            info["glide_velocity"],
+            info["distance"],
+            info["efficiency"] if work else 0.0,
+            info["joint_work"] if work else 0.0,
+            info["peak_joint_power"] if self._power_cap is not None else 0.0,
+        )
+        obs = np.empty((1, 4), dtype=np.float32)
+        (
+            self._strokes_done,
+            terminated,
+            speed,
+            glide_distance,
+            glide_time,
+            reward,
+            swum,
+            target,
+            *totals,
+        ) = after_stroke(
+            self._strokes_done,
+            glide_time,
+            stroke,
+            self._episode,
+            self._task,
+            self._p_values,
+            obs,
+            0,
+        )
+        self._episode = tuple(totals)
+        info.update(
+            glide_duration=glide_time,
+            glide_end_speed=speed,
+            glide_distance=glide_distance,
+            action_clipped=clipped,
+            reward_peak_velocity=info["peak_velocity"],
+            reward_glide_velocity=info["glide_velocity"],
+            reward_distance=swum,
+            reward_target_speed=target,
+            episode_distance=self._episode[0],
+            episode_time=self._episode[1],
+        )
+        if work:
+            info["episode_joint_work"] = self._episode[2]
+        self._last_stroke = (trans, rot, phase)
+        self._speed = speed
+        return obs[0], reward, terminated, False, info
+
+    def render(self):
+        frames = self._frames([self._last_stroke or (0.0, 0.0, 0.0)])
+        return None if frames is None else frames[0]
+
+    def close(self):
+        self._close_renderer()

@@ -1,0 +1,315 @@
+"""`FrogSwimVectorEnv`: n FrogSwim-v0 envs stepped in one batched `simulate`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.error import ResetNeeded
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..compile import precompiled
+from ..config import Config
+from ..model import FrogModel
+from . import rules
+from .rules import checked_actions, strokes_of_actions
+from .task import FrogSwimTask
+
+first_observations = precompiled.entry("first_observations", rules.first_observations)
+
+
+class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
+    """`num_envs` independent FrogSwim-v0 envs, all strokes of a step in one batched
+    `simulate`: the arguments of `FrogSwimEnv`, plus `num_envs` and `autoreset_mode`.
+    `gym.make_vec("FrogSwim-v0", num_envs, vectorization_mode="vector_entry_point", ...)`
+    passes every keyword to it.
+
+    It behaves as `gymnasium.vector.SyncVectorEnv` over `FrogSwimEnv`s with the same
+    `autoreset_mode` (`AutoresetMode` or its value; https://farama.org/Vector-Autoreset-Mode):
+    - `SAME_STEP` (default): an episode is reset within the step that ends it. The returned
+      observation and `info` are the new episode's (`info["v0"]` its start speed);
+      `info["final_obs"]` and `info["final_info"]` hold the finished one's last, where
+      `info["_final_obs"]` / `info["_final_info"]` are True.
+    - `NEXT_STEP`: the step after an episode's end resets it (its action is ignored, its
+      reward 0), as Gymnasium's vector wrappers (`NormalizeObservation`, ...) require.
+    - `DISABLED`: finished envs are reset by `reset(options={"reset_mask": mask})`; a step of
+      a finished env raises `gymnasium.error.ResetNeeded`.
+    `info` is Gymnasium's batched info: every key of the single env's `info` as an array
+    over the envs, with a boolean mask `info["_<key>"]` of the envs that hold it (masks are
+    read-only). One difference: `final_obs` is a (num_envs, 4) array, not an object array
+    of rows; `final_obs[i]` reads alike, and building the object array would cost more than
+    the strokes. `reset(seed=s)` seeds env i with s + i (or a list, one seed per env), as
+    `SyncVectorEnv`: each env draws its `start_speed` from its own generator.
+    """
+
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 4,
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
+    _DRAW_BLOCK = 64  # start speeds drawn per env at a time (one generator call per block)
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        reward: str = "peak_velocity",
+        strokes: int = 1,
+        glide_duration: float = 0.0,
+        config: str | dict | Config | FrogModel | None = None,
+        start_speed: float | tuple[float, float] = 0.0,
+        render_mode: str | None = None,
+        fixed_phase: float | None = None,
+        target_speed: float = 0.5,
+        cost_weight: float = 1.0,
+        power_cap: float | None = None,
+        glide_action: bool = False,
+        max_glide: float = 0.5,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
+    ):
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or num_envs < 1
+        ):
+            raise ValueError(f"num_envs must be an integer >= 1 (got {num_envs!r})")
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(
+                f"autoreset_mode must be an AutoresetMode or one of "
+                f"{[mode.value for mode in AutoresetMode]} (got {autoreset_mode!r})"
+            ) from None
+        self._setup(
+            reward,
+            strokes,
+            glide_duration,
+            config,
+            start_speed,
+            render_mode,
+            fixed_phase,
+            target_speed,
+            cost_weight,
+            power_cap,
+            glide_action,
+            max_glide,
+        )
+        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
+        n = self.num_envs = int(num_envs)
+        self.single_action_space = self._single_action_space
+        self.single_observation_space = self._single_observation_space
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self._speed = np.zeros(n)
+        self._strokes_done = np.zeros(n, dtype=np.int64)
+        self._episode = np.zeros((3, n))  # distance, time, joint work so far, per env
+        self._ended = np.zeros(n, dtype=bool)  # episode over, not yet reset (NEXT_STEP, DISABLED)
+        self._obs = first_observations(np.zeros(n))  # replaced, never written in place
+        self._last_stroke = np.zeros((3, n))  # (trans, rot, phase) of each env, for render
+        self._generators: list[np.random.Generator | None] = [None] * n
+        self._draws = np.empty((n, self._DRAW_BLOCK))
+        self._drawn = np.full(n, self._DRAW_BLOCK)  # next unused draw of each env's block
+        self._everywhere = _read_only(np.ones(n, dtype=bool))
+        self._renderer = None
+
+    @property
+    def speeds(self) -> np.ndarray:
+        """Body speed of each env at the start of its next stroke, m/s (a copy)."""
+        return self._speed.copy()
+
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ):
+        """Reset every env, or those of `options["reset_mask"]` (a (num_envs,) bool array)."""
+        n = self.num_envs
+        if seed is None or isinstance(seed, (int, np.integer)):
+            seeds = [None if seed is None else int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(
+                    f"seed must be None, an int or {n} seeds, one per env (got {len(seeds)} seeds)"
+                )
+        mask = self._everywhere
+        if options is not None and "reset_mask" in options:
+            mask = options["reset_mask"]
+            if not (
+                isinstance(mask, np.ndarray)
+                and mask.dtype == np.bool_
+                and mask.shape == (n,)
+                and mask.any()
+            ):
+                raise ValueError(
+                    f"options['reset_mask'] must be a bool array of shape ({n},) "
+                    f"with at least one True (got {mask!r})"
+                )
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None:
+                self._generators[i], _ = seeding.np_random(seeds[i])
+                self._drawn[i] = self._DRAW_BLOCK
+        obs = self.reset_envs(mask)
+        info = {"v0": np.where(mask, self._speed, 0.0), "_v0": _read_only(mask.copy())}
+        return obs, info
+
+    def step(self, actions):
+        actions = checked_actions(actions, (self.num_envs, self._action_size))
+        mode, ended = self.autoreset_mode, self._ended
+        if ended.any():
+            if mode == AutoresetMode.DISABLED:
+                raise ResetNeeded(
+                    f"envs {np.flatnonzero(ended).tolist()} ended their episodes; "
+                    "reset them with reset(options={'reset_mask': mask})"
+                )
+            return self._step_with_resets(actions, ended)  # NEXT_STEP
+        obs, rewards, terminated, columns = self.step_strokes(actions)
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        if not terminated.any():
+            return obs, rewards, terminated, truncated, self._info(columns, self._everywhere)
+        final = _read_only(terminated.copy())
+        if mode != AutoresetMode.SAME_STEP:
+            self._ended = terminated.copy()
+            return obs, rewards, terminated, truncated, self._info(columns, self._everywhere)
+        new_obs = self.reset_envs(terminated)
+        info = self._info(columns, _read_only(~terminated), reset=final)
+        info.update(
+            final_obs=obs,
+            _final_obs=final,
+            final_info=self._info(columns, final),
+            _final_info=final,
+        )
+        return new_obs, rewards, terminated, truncated, info
+
+    def _step_with_resets(self, actions, ended):
+        """NEXT_STEP's step after an episode's end: reset the `ended` envs, step the others."""
+        n = self.num_envs
+        ended = reset = _read_only(ended.copy())  # reset_envs clears self._ended
+        rewards, terminated = np.zeros(n), np.zeros(n, dtype=bool)
+        stepping = np.flatnonzero(~ended)
+        columns = None
+        if stepping.size:
+            obs, rewards[stepping], terminated[stepping], part = self.step_strokes(
+                actions, stepping
+            )
+            columns = {}
+            for key, values in part.items():
+                columns[key] = np.zeros(n, dtype=values.dtype)
+                columns[key][stepping] = values
+        obs = self.reset_envs(ended)
+        self._ended = terminated.copy()
+        info = self._info(columns, _read_only(~ended), reset=reset)
+        return obs, rewards, terminated, np.zeros(n, dtype=bool), info
+
+    def _info(self, columns, stepped, reset=None):
+        """Gymnasium's batched info: the step's `columns` where `stepped` (zero elsewhere),
+        and where `reset`, the new episode's `v0`; each key with its `_key` mask."""
+        info = {}
+        if columns is not None and stepped.any():
+            everywhere = stepped is self._everywhere or stepped.all()
+            for key, values in columns.items():
+                info[key] = (
+                    values if everywhere else np.where(stepped, values, values.dtype.type(0))
+                )
+                info[f"_{key}"] = stepped
+        if reset is not None:
+            info["v0"] = np.where(reset, self._speed, info.get("v0", 0.0))
+            info["_v0"] = _read_only(reset | stepped)
+        return info
+
+    def step_strokes(self, actions, envs=None):
+        """One stroke in each env of `envs` (indices; default all), without autoreset:
+        their (observations, rewards, terminated, info columns), all arrays over those envs.
+        `step` and the SB3 adapter build on it."""
+        sel = slice(None) if envs is None else envs
+        actions = checked_actions(actions, (self.num_envs, self._action_size))[sel]
+        if actions.dtype != np.float32 and actions.dtype != np.float64:
+            actions = actions.astype(np.float64)  # one compiled pass per float width
+        speed = self._speed[sel]
+        strokes, glides, clipped, finite = strokes_of_actions(actions, speed, self._rules)
+        if not finite:
+            raise ValueError(f"action must be finite (got {actions.tolist()})")
+        info = self._model.simulate_batch(*strokes, work=self._with_work).columns()
+        (
+            done,
+            terminated,
+            end_speed,
+            glide_distance,
+            glide_time,
+            rewards,
+            swum,
+            target,
+            totals,
+            obs,
+        ) = self._bookkeep(self._strokes_done[sel], glides, info, self._episode[:, sel])
+        self._strokes_done[sel] = done
+        self._episode[:, sel] = totals
+        info.update(
+            glide_duration=glide_time,
+            glide_end_speed=end_speed,
+            glide_distance=glide_distance,
+            action_clipped=clipped,
+            reward_peak_velocity=info["peak_velocity"],
+            reward_glide_velocity=info["glide_velocity"],
+            reward_distance=swum,
+            reward_target_speed=target,
+            episode_distance=totals[0],
+            episode_time=totals[1],
+        )
+        if self._with_work:
+            info["episode_joint_work"] = totals[2]
+        self._last_stroke[:, sel] = strokes[:3]
+        self._speed[sel] = end_speed  # a copy: a reset must not touch info["glide_end_speed"]
+        if envs is None:
+            self._obs = obs
+        else:
+            self._obs = self._obs.copy()
+            self._obs[sel] = obs
+        return obs, rewards, terminated, info
+
+    def reset_envs(self, mask):
+        """Start new episodes in the envs of `mask` (bool, num_envs); the observations of all
+        envs, theirs the new episodes' first."""
+        if mask is self._everywhere or mask.all():
+            self._speed = self._start_speeds(np.arange(self.num_envs))
+            self._strokes_done[:] = 0
+            self._episode[:] = 0.0
+            self._ended[:] = False
+            self._obs = first_observations(self._speed)
+            return self._obs
+        envs = np.flatnonzero(mask)
+        self._speed[envs] = self._start_speeds(envs)
+        self._strokes_done[envs] = 0
+        self._episode[:, envs] = 0.0
+        self._ended[envs] = False
+        obs = self._obs.copy()
+        obs[envs] = first_observations(self._speed[envs])
+        self._obs = obs
+        return obs
+
+    def _start_speeds(self, envs):
+        """Start speeds of `envs` (indices): the fixed `start_speed`, or the next uniform
+        draws of each env's own generator (in blocks: a block's draws equal as many single
+        draws)."""
+        low, high = self._start_speed
+        if high == low:
+            return np.full(len(envs), low)
+        block = self._DRAW_BLOCK
+        for i in envs[self._drawn[envs] == block]:
+            if self._generators[i] is None:
+                self._generators[i], _ = seeding.np_random()
+            self._draws[i] = self._generators[i].uniform(low, high, block)
+            self._drawn[i] = 0
+        speeds = self._draws[envs, self._drawn[envs]]
+        self._drawn[envs] += 1
+        return speeds
+
+    def render(self):
+        return self._frames(zip(*self._last_stroke, strict=True))
+
+    def close_extras(self, **kwargs):
+        self._close_renderer()
+
+
+def _read_only(mask: np.ndarray) -> np.ndarray:
+    mask.flags.writeable = False
+    return mask

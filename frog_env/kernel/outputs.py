@@ -1,0 +1,189 @@
+"""What the integrator writes of each stroke, by name: the time series and the summaries from
+its samples (docs/numerics.md §1-3), and the check that they are finite.
+
+The integrator keeps, per chunk of strokes, the samples (`SAMPLE` rows of a (5, steps + 1,
+strokes) array) and the impulses (`IMPULSE` rows); the outputs go to the columns and
+channels of `frog_env.layout`, by name.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..compile.jit import njit
+from .builds import hydrodynamics, leg
+from .dynamics import foot_state, forces
+from .fields import CHANNEL, CHANNELS, SUMMARIES, SUMMARY, WORK_CHANNELS, WORK_SUMMARIES
+from .peaks import sampled_extremum
+
+
+# What the integrator keeps of each stroke at every sample (m/s, m/s^2, N: thrusts of both
+# feet), and where: samples[SAMPLE.thrust, k, j].
+class Sample(NamedTuple):
+    velocity: float
+    acceleration: float
+    thrust: float
+    drag: float
+    added_mass: float
+
+
+SampleIndex = NamedTuple("SampleIndex", [(name, int) for name in Sample._fields])
+SAMPLE = SampleIndex(*range(len(Sample._fields)))
+# Impulses integrated alongside v: impulses[IMPULSE.body_drag, j].
+ImpulseIndex = NamedTuple(
+    "ImpulseIndex",
+    [
+        (name, int)
+        for name in (
+            "drag_translational",
+            "drag_rotational",
+            "added_mass_translational",
+            "added_mass_rotational",
+            "body_drag",
+        )
+    ],
+)
+IMPULSE = ImpulseIndex(*range(5))
+WORK_COLUMNS = tuple(SUMMARIES.index(name) for name in WORK_SUMMARIES)
+WORK_CHANNEL_ROWS = tuple(CHANNELS.index(name) for name in WORK_CHANNELS)
+ALL_COLUMNS = np.arange(len(SUMMARIES))
+COLUMNS_WITHOUT_WORK = np.array([c for c in range(len(SUMMARIES)) if c not in WORK_COLUMNS])
+ALL_CHANNEL_ROWS = np.arange(len(CHANNELS))
+CHANNEL_ROWS_WITHOUT_WORK = np.array(
+    [r for r in range(len(CHANNELS)) if r not in WORK_CHANNEL_ROWS]
+)
+
+
+@njit(inline="always")
+def deceleration_pct(peak, glide):
+    """Percentage deceleration from the peak to the glide velocity, 0 without a peak (§4.3)."""
+    return 100.0 * (peak - glide) / peak if peak > 0.0 else 0.0
+
+
+@njit
+def write_series(series, lo, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p):
+    """The time series of strokes lo.. from their sampled velocities: the forces and the
+    foot's state at each sample, and the displacement by the trapezoid-corrected (cubic
+    Hermite) rule on (v, dv/dt)."""
+    for j in range(trans.shape[0]):
+        i, x = lo + j, 0.0
+        for k in range(steps + 1):
+            s = foot_state(tanh_u[2 * k], tanh_phi[j], trans[j], rot[j], p)
+            f = forces(velocity[k, j], s, p)
+            if k > 0:
+                x += 0.5 * h * (velocity[k - 1, j] + velocity[k, j]) + h * h / 12.0 * (
+                    series[CHANNEL.acceleration, k - 1, i] - f.acceleration
+                )
+            series[CHANNEL.velocity, k, i] = velocity[k, j]
+            series[CHANNEL.acceleration, k, i] = f.acceleration
+            series[CHANNEL.displacement, k, i] = x
+            series[CHANNEL.thrust_drag_translational, k, i] = f.drag_translational
+            series[CHANNEL.thrust_drag_rotational, k, i] = f.drag_rotational
+            series[CHANNEL.thrust_added_mass_translational, k, i] = f.added_mass_translational
+            series[CHANNEL.thrust_added_mass_rotational, k, i] = f.added_mass_rotational
+            series[CHANNEL.body_drag, k, i] = f.body_drag
+            series[CHANNEL.foot_translational_velocity, k, i] = s.aft_velocity
+            series[CHANNEL.foot_rotational_velocity, k, i] = s.angular_velocity
+            series[CHANNEL.foot_angle, k, i] = s.angle
+
+
+@njit
+def body_point_samples(
+    h, trans, tanh_phi, rot, tanh_u, velocity, acceleration, p, lp, out_velocity, out_acceleration
+):
+    """Velocity and acceleration of a point on the body at the samples, into `out_*`: the
+    COM's less the legs' share, v - P_legs / m (docs/model.md §4.5)."""
+    for k in range(velocity.shape[0]):
+        s = foot_state(tanh_u[2 * k], tanh_phi, trans, rot, p)
+        momentum, rate = leg.legs_forward_momentum(
+            k * h,
+            p.duration,
+            trans,
+            p.lateral_ratio,
+            s.angle,
+            s.angular_velocity,
+            s.angular_acceleration,
+            lp,
+        )
+        out_velocity[k] = velocity[k] - momentum / p.body_mass
+        out_acceleration[k] = acceleration[k] - rate / p.body_mass
+
+
+@njit
+def write_summary(
+    summary,
+    i,
+    duration,
+    h,
+    peak_v,
+    peak_t,
+    glide_v,
+    distance,
+    thrust,
+    drag,
+    amass,
+    k_extremes,
+    impulses,
+    impulse_first_half,
+):
+    """Fill stroke i's row of `summary` (all but work): `k_extremes` are the samples of
+    `force_extremes`, `impulses` the stroke's column of the IMPULSE rows. Indexed, not
+    through a view of the row: a view counts a reference to `summary`, which every thread
+    writes."""
+    k_max, k_min = k_extremes[0], k_extremes[1]
+    dt_max, thrust_max = sampled_extremum(thrust, k_max, 1.0, h)
+    dt_min, minus_thrust_min = sampled_extremum(thrust, k_min, -1.0, h)
+    summary[i, SUMMARY.peak_velocity], summary[i, SUMMARY.peak_velocity_time] = peak_v, peak_t
+    summary[i, SUMMARY.glide_velocity] = glide_v
+    summary[i, SUMMARY.deceleration_pct] = deceleration_pct(peak_v, glide_v)
+    summary[i, SUMMARY.distance] = distance
+    summary[i, SUMMARY.peak_thrust] = thrust_max
+    summary[i, SUMMARY.peak_thrust_time] = k_max * h + dt_max
+    summary[i, SUMMARY.peak_thrust_time_frac] = summary[i, SUMMARY.peak_thrust_time] / duration
+    summary[i, SUMMARY.peak_negative_thrust] = max(minus_thrust_min, 0.0)
+    summary[i, SUMMARY.peak_negative_thrust_time] = k_min * h + dt_min
+    summary[i, SUMMARY.peak_negative_thrust_time_frac] = (
+        summary[i, SUMMARY.peak_negative_thrust_time] / duration
+    )
+    summary[i, SUMMARY.peak_drag_thrust] = sampled_extremum(drag, k_extremes[2], 1.0, h)[1]
+    summary[i, SUMMARY.peak_added_mass_thrust] = sampled_extremum(amass, k_extremes[3], 1.0, h)[1]
+    drag_t, drag_r = impulses[IMPULSE.drag_translational], impulses[IMPULSE.drag_rotational]
+    amass_t = impulses[IMPULSE.added_mass_translational]
+    amass_r = impulses[IMPULSE.added_mass_rotational]
+    total, drag_sum, amass_sum, translational, rotational = hydrodynamics.thrust_parts(
+        drag_t, drag_r, amass_t, amass_r
+    )
+    summary[i, SUMMARY.impulse_total] = total
+    summary[i, SUMMARY.impulse_translational] = translational
+    summary[i, SUMMARY.impulse_rotational] = rotational
+    summary[i, SUMMARY.impulse_drag], summary[i, SUMMARY.impulse_added_mass] = drag_sum, amass_sum
+    summary[i, SUMMARY.impulse_drag_translational] = drag_t
+    summary[i, SUMMARY.impulse_drag_rotational] = drag_r
+    summary[i, SUMMARY.impulse_added_mass_translational] = amass_t
+    summary[i, SUMMARY.impulse_added_mass_rotational] = amass_r
+    summary[i, SUMMARY.impulse_body_drag] = impulses[IMPULSE.body_drag]
+    summary[i, SUMMARY.impulse_first_half] = impulse_first_half
+    summary[i, SUMMARY.impulse_second_half] = total - impulse_first_half
+
+
+@njit
+def first_non_finite(summary, series, lo, hi, with_work):
+    """The first of strokes lo..hi-1 with a non-finite summary or series value (the work
+    columns and channels, NaN without work, skipped then), or -1."""
+    columns = ALL_COLUMNS if with_work else COLUMNS_WITHOUT_WORK
+    rows = ALL_CHANNEL_ROWS if with_work else CHANNEL_ROWS_WITHOUT_WORK
+    first = hi
+    for i in range(lo, hi):
+        finite = True
+        for c in columns:
+            finite &= np.isfinite(summary[i, c])
+        if not finite:
+            first = i
+            break
+    for row in rows:  # the strokes before the first found so far (none without series)
+        for k in range(series.shape[1]):
+            for i in range(lo, min(first, series.shape[2])):
+                if not np.isfinite(series[row, k, i]):
+                    first = i
+                    break
+    return first if first < hi else -1

@@ -1,0 +1,163 @@
+"""Extrema located between samples (docs/numerics.md §2).
+
+The integrator samples each stroke at its RK4 steps; the peak velocity and the force peaks
+lie between samples in general. The velocity's maximum is bracketed on the cubic Hermite
+interpolant of (v, dv/dt) and refined on the quintic Hermite through three samples (error
+O(h^6), as accurate as the trajectory); the force extrema, whose derivatives are not
+sampled, on the quartic through five samples. Every function here works on the columns of
+(samples, strokes) arrays, or on one stroke's samples.
+"""
+
+import numpy as np
+
+from ..compile.jit import njit
+
+
+@njit
+def hermite_peak(v0, a0, v1, a1, h):
+    """Largest value (and its offset) of the cubic Hermite interpolant of (v, dv/dt) on one
+    step, where dv/dt falls through zero inside it; (-inf, 0) where it does not."""
+    if not (a0 > 0.0 and a1 <= 0.0):
+        return -np.inf, 0.0
+    s = a0 / (a0 - a1)
+    value = (
+        v0 * (1 + 2 * s) * (1 - s) ** 2
+        + h * a0 * s * (1 - s) ** 2
+        + v1 * s * s * (3 - 2 * s)
+        - h * a1 * s * s * (1 - s)
+    )
+    return value, s * h
+
+
+@njit
+def sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
+    """Largest velocity of each stroke (columns of `velocity`, `acceleration`) and its time:
+    the best sample, or a maximum between samples k-1 and k located on the cubic Hermite
+    interpolant where dv/dt falls through zero (then peak_k = k, for `quintic_peak`; else
+    0). Strokes in the inner loop, vectorized: every store is unconditional (a select)."""
+    peak_v[:], peak_t[:] = velocity[0], 0.0
+    for k in range(1, velocity.shape[0]):
+        v0, a0, v1, a1 = velocity[k - 1], acceleration[k - 1], velocity[k], acceleration[k]
+        for j in range(peak_v.shape[0]):
+            above = v1[j] > peak_v[j]
+            best_v = v1[j] if above else peak_v[j]
+            best_t = k * h if above else peak_t[j]
+            best_k = 0 if above else peak_k[j]
+            between, offset = hermite_peak(v0[j], a0[j], v1[j], a1[j], h)
+            above = between > best_v
+            peak_v[j] = between if above else best_v
+            peak_t[j] = (k - 1) * h + offset if above else best_t
+            peak_k[j] = k if above else best_k
+
+
+@njit
+def quintic_peak(velocity, acceleration, k, t_estimate, h):
+    """(value, time) of the maximum between samples k-1 and k on the quintic Hermite
+    interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the stroke's end),
+    starting from the cubic's `t_estimate`: error O(h^6) where the cubic's is O(h^4), which
+    would otherwise set the step count needed for the 1e-5 accuracy target.
+
+    P(s) = sum c_i s^i on s = t/h - centre matches v and h dv/dt at s = -1, 0, 1. Its slope
+    is h dv/dt at the samples, so it falls through zero between k-1 and k; Newton steps on
+    P'(s) = 0, kept inside that bracket by bisection, find it. The samples depend on the
+    bracket alone, so the peak stays a smooth function of the stroke and the morphology
+    (the calibration differentiates it) as the maximum crosses a sample."""
+    centre = min(k, velocity.shape[0] - 2)
+    v_before, v_mid, v_after = velocity[centre - 1], velocity[centre], velocity[centre + 1]
+    d_before, d_mid, d_after = (
+        h * acceleration[centre - 1],
+        h * acceleration[centre],
+        h * acceleration[centre + 1],
+    )
+    even = 0.5 * (v_after + v_before) - v_mid  # c2 + c4
+    odd = 0.5 * (v_after - v_before) - d_mid  # c3 + c5
+    even_slope = 0.5 * (d_after - d_before)  # 2 c2 + 4 c4
+    odd_slope = 0.5 * (d_after + d_before) - d_mid  # 3 c3 + 5 c5
+    c1, c4, c5 = d_mid, 0.5 * even_slope - even, 0.5 * (odd_slope - 3.0 * odd)
+    c2, c3 = even - c4, odd - c5
+    lo, hi = float(k - 1 - centre), float(k - centre)
+    s = min(max(t_estimate / h - centre, lo), hi)
+    for _ in range(40):  # bisection alone would need about 40 halvings
+        slope = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
+        if slope > 0.0:
+            lo = s
+        else:
+            hi = s
+        curvature = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
+        newton = s - slope / curvature if curvature < 0.0 else lo - 1.0
+        step = (newton if lo <= newton <= hi else 0.5 * (lo + hi)) - s
+        s += step
+        if abs(step) < 1e-13:
+            break
+    value = v_mid + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+    return value, (centre + s) * h
+
+
+@njit
+def _largest_samples(y, sign, k_largest):
+    """Sample index of the largest sign * y of each stroke (column), the first of equals as
+    np.argmax, into `k_largest`; strokes in the inner loop, vectorized (selects only)."""
+    largest = sign * y[0]
+    k_largest[:] = 0
+    for k in range(1, y.shape[0]):
+        for j in range(y.shape[1]):
+            value = sign * y[k, j]
+            above = value > largest[j]
+            largest[j] = value if above else largest[j]
+            k_largest[j] = k if above else k_largest[j]
+
+
+@njit
+def force_extremes(thrust, drag, amass):
+    """Sample indices (4, strokes) of each stroke's largest and smallest thrust and largest
+    drag and added-mass thrusts, the first of equals as np.argmax. One pass per extremum: a
+    loop that tracked all four would write too many arrays for LLVM to vectorize it."""
+    k_extremes = np.empty((4, thrust.shape[1]), dtype=np.int64)
+    _largest_samples(thrust, 1.0, k_extremes[0])
+    _largest_samples(thrust, -1.0, k_extremes[1])
+    _largest_samples(drag, 1.0, k_extremes[2])
+    _largest_samples(amass, 1.0, k_extremes[3])
+    return k_extremes
+
+
+@njit
+def sampled_extremum(y, k, sign, h):
+    """(offset in s from sample k, value) of the maximum of sign * y near its largest sample
+    k: on the quartic through the five samples around k (k's neighbours at the ends of the
+    stroke), error O(h^4) in time and O(h^5) in value where a parabola's are O(h^2) and
+    O(h^3); sign * y[k] itself at an end. Newton steps from the parabola's vertex, within a
+    sample of k (where the samples put the maximum); the vertex where they fail."""
+    last = y.shape[0] - 1
+    if k == 0 or k == last:
+        return 0.0, sign * y[k]
+    before, at, after = sign * y[k - 1], sign * y[k], sign * y[k + 1]
+    curvature = before - 2.0 * at + after
+    if curvature >= 0.0:
+        return 0.0, at
+    vertex = 0.5 * (before - after) / curvature  # parabola through k-1, k, k+1
+    vertex_value = at - 0.25 * (before - after) * vertex
+    c = min(max(k, 2), last - 2)  # quartic P(s) = sum a_i s^i through samples c-2..c+2
+    f_mm, f_m, f_0, f_p, f_pp = (
+        sign * y[c - 2],
+        sign * y[c - 1],
+        sign * y[c],
+        sign * y[c + 1],
+        sign * y[c + 2],
+    )
+    a1 = (f_mm - 8.0 * f_m + 8.0 * f_p - f_pp) * (1.0 / 12.0)
+    a2 = (-f_mm + 16.0 * f_m - 30.0 * f_0 + 16.0 * f_p - f_pp) * (1.0 / 24.0)
+    a3 = (-f_mm + 2.0 * f_m - 2.0 * f_p + f_pp) * (1.0 / 12.0)
+    a4 = (f_mm - 4.0 * f_m + 6.0 * f_0 - 4.0 * f_p + f_pp) * (1.0 / 24.0)
+    s = k - c + vertex
+    for _ in range(8):  # quadratic convergence from the vertex: about 3 steps
+        slope = a1 + s * (2.0 * a2 + s * (3.0 * a3 + s * 4.0 * a4))
+        bend = 2.0 * a2 + s * (6.0 * a3 + s * 12.0 * a4)
+        if not bend < 0.0:
+            return vertex * h, vertex_value
+        step = slope / bend
+        s -= step
+        if abs(step) < 1e-13:
+            break
+    if not abs(s - (k - c)) <= 1.0:
+        return vertex * h, vertex_value
+    return (s - (k - c)) * h, f_0 + s * (a1 + s * (a2 + s * (a3 + s * a4)))
