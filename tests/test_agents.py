@@ -60,6 +60,7 @@ def test_shipped_configs_are_valid():
         assert config["n_timesteps"] % (config["n_envs"] * config["n_steps"]) == 0
 
 
+@pytest.mark.slow
 def test_tiny_training_run_is_evaluated(tmp_path, capsys):
     config = _write_config(tmp_path / "tiny.yaml")
     run = tmp_path / "run"
@@ -128,6 +129,7 @@ def test_sprint_returns_of_constant_strokes(model):
         assert len(strokes) == 4 and ret == pytest.approx(batched[j], rel=1e-6)
 
 
+@pytest.mark.slow
 def test_resume_after_a_killed_run_reaches_the_full_step_count(tmp_path):
     from stable_baselines3 import PPO
 

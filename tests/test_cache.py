@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from filelock import FileLock
 
 import frog_env
@@ -62,6 +63,7 @@ def test_import_frog_env_loads_neither_the_compiler_nor_torch_nor_ray():
     assert out.stdout.split() == []
 
 
+@pytest.mark.slow
 def test_without_a_writable_cache_it_compiles_in_memory_with_one_warning(tmp_path, model):
     copy = _package_copy(tmp_path)
     (tmp_path / "a_file").write_text("")
@@ -89,6 +91,7 @@ def test_without_a_writable_cache_it_compiles_in_memory_with_one_warning(tmp_pat
     assert _files(copy) == before
 
 
+@pytest.mark.slow
 def test_the_cache_is_outside_the_package_and_one_process_compiles(tmp_path):
     copy = _package_copy(tmp_path, probe=True)
     before = _files(copy)
@@ -126,6 +129,7 @@ def test_the_cache_is_outside_the_package_and_one_process_compiles(tmp_path):
     assert _files(copy) == before
 
 
+@pytest.mark.slow
 def test_after_warmup_the_public_calls_compile_nothing():
     warm = subprocess.run(
         [sys.executable, "-m", "frog_env.cli", "warmup"], capture_output=True, text=True

@@ -162,6 +162,7 @@ def test_shipped_calibration_spec_passes_the_checks():
     assert "foot.length" in spec["parameters"] and "decisions" in spec["readings"]
 
 
+@pytest.mark.slow
 def test_installed_wheel_ships_and_finds_its_configs(tmp_path):
     """Built and installed as a wheel (no source tree), the shipped configs are found by name
     from any folder."""

@@ -29,6 +29,7 @@ def _rows(out):
         return {row["env_kwargs.reward"]: row for row in csv.DictReader(fh)}
 
 
+@pytest.mark.slow
 def test_a_failed_trial_is_recorded_the_others_go_on_and_a_rerun_resumes(tmp_path):
     spec = _write(tmp_path / "tiny.yaml", TINY)
     out = tmp_path / "out"

@@ -47,6 +47,7 @@ def _sweep(out, n, **kwargs):
     )
 
 
+@pytest.mark.slow
 def test_killed_sweeps_leave_each_file_absent_old_or_new(tmp_path):
     """A sweep killed at random moments (SIGKILL, SIGTERM) over a previous run's folder: every
     file is then absent, the previous complete version, or the new complete one."""

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from numba.core.registry import CPUDispatcher
 
 import frog_env
@@ -45,6 +46,7 @@ def _body_drag_glide_and_precompiled(package_root):
     return float(out[1]), float(out[2]), out[3] == "True"
 
 
+@pytest.mark.slow
 def test_an_edited_equation_reaches_the_cached_kernel(tmp_path):
     """numba keys a cache on the function's own file; `dynamics.forces` compiles
     `hydrodynamics.body_drag` from another, and must not keep its old code once cached.
@@ -125,6 +127,7 @@ print(sum(ir.count("fdiv <") for ir in integrator._advance.inspect_llvm().values
 """
 
 
+@pytest.mark.slow
 def test_the_loop_over_strokes_compiles_to_vector_code(tmp_path):
     """`integrator._advance` compiled on its own (an empty cache) divides vectors of doubles:
     its loop over strokes is vectorized. The kernel's copy of it is not enough: a process

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import frog_env
 from frog_env.kernel import fields as layout
@@ -38,6 +39,7 @@ def _results(model, strokes):
     return out
 
 
+@pytest.mark.slow
 def test_reordered_summaries_and_channels_give_the_same_results(tmp_path, model):
     """A copy of the package with SUMMARY_FIELDS and CHANNEL_FIELDS reversed (compiled
     afresh: kernel/fields.py is in the cache's digest) returns the same bits for every field."""

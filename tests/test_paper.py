@@ -105,6 +105,7 @@ def test_calibration_spec_bounds_hold_the_shipped_config(model):
         assert entry["reason"]
 
 
+@pytest.mark.slow
 def test_report_lists_every_target(model, tmp_path):
     reproduce(
         model, tmp_path, n=5, draws=8, progress=False, calibration_starts=1, calibration_samples=64

@@ -177,6 +177,7 @@ def test_gradients_agree_with_central_differences_of_the_kernel(reading):
         check(4 + j, plus, minus, step, key)
 
 
+@pytest.mark.slow
 def test_peak_gradient_is_the_velocity_gradient_at_the_peak_time(twin):
     """At an interior peak dv/dt = 0, so d peak / d theta = (dv/d theta)(t*)."""
     rot = torch.tensor(STROKE[1], dtype=torch.float64, requires_grad=True)

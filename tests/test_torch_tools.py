@@ -92,6 +92,7 @@ def test_sensitivity_cli_writes_json_and_figure(tmp_path, capsys):
     assert main(["sensitivity", "--stroke", "fastest"]) == 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reward", ["glide_velocity", "efficiency"])
 def test_gradient_optimum_reaches_the_grid_optimum(model, reward):
     """At a fixed phase: glide velocity peaks at the box's corner, efficiency inside the box

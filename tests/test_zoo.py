@@ -47,6 +47,7 @@ def test_rl_zoo_builds_each_shipped_config(name, tmp_path, monkeypatch):
     assert manager.env_kwargs == ours["env_kwargs"]
 
 
+@pytest.mark.slow
 def test_rl_zoo_train_then_enjoy(tmp_path):
     _zoo(
         "train",
@@ -81,6 +82,7 @@ def test_rl_zoo_train_then_enjoy(tmp_path):
     assert out.count(f"Episode Reward: {reward:.2f}") == 5
 
 
+@pytest.mark.slow
 def test_rl_zoo_subprocess_vec_env(tmp_path):
     _zoo(
         "train",
@@ -106,6 +108,7 @@ def test_rl_zoo_subprocess_vec_env(tmp_path):
     assert model.num_timesteps == 128 and model.n_envs == 2
 
 
+@pytest.mark.slow
 def test_rl_zoo_optimize_with_optuna_storage(tmp_path):
     import optuna
 
