@@ -8,7 +8,7 @@ of runs made back to back. Goals:
 - warm (compiled code in the cache): at most 1.5x Swimmer-v5's;
 - cold (an empty cache folder for each run): at most 5 s;
 - 8 AsyncVectorEnv workers, cold: at most 1.2x one cold process.
-Where the ahead-of-time kernels are in use (frog_env.precompiled, built by `pip install`),
+Where the ahead-of-time kernels are in use (frog_env.compile.precompiled, built by `pip install`),
 nothing is compiled before the first step, warm or cold, so 8 cold workers take as long as
 8 warm ones. What 8 workers add to one process is then AsyncVectorEnv's own start (a dummy
 env in the parent, 8 forked workers, their pipes), which Gymnasium's floor shows: an env that

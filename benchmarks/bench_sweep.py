@@ -1,7 +1,7 @@
 """Speed of the paper's 33 x 33 performance space: one batched `simulate` against a loop of
 per-stroke `solve_ivp(DOP853, rtol=1e-10)` calls over the same strokes, in one process.
 
-The baseline integrates the same compiled right-hand side (`frog_env.dynamics.forces`) and
+The baseline integrates the same compiled right-hand side (`frog_env.kernel.dynamics.forces`) and
 locates the peak with an event on dv/dt = 0, so the ratio measures the batched fixed-step
 integrator, not numpy against numba. Both are checked to agree to 1e-5.
 

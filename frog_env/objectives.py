@@ -1,7 +1,7 @@
 """Objectives of one power stroke (docs/biology.md): what a swimming frog might maximise.
 
 Each rule is pure, elementwise and plain arithmetic, so that one definition serves numpy
-arrays of any broadcasting shape and, compiled by `frog_env.jit.njit`, the env's scalar and
+arrays of any broadcasting shape and, compiled by `frog_env.compile.jit.njit`, the env's scalar and
 vector bookkeeping. Parameters (`cost_weight`, `reference_work`, `power_cap`) are checked by
 `check_parameter` where they enter (env arguments, report grids), not inside the rules.
 

@@ -1,4 +1,4 @@
-"""`frogswim sensitivity` and `frogswim optimize` (frog_env.torch_model.sensitivity, .optimize)."""
+"""`frogswim sensitivity` and `frogswim optimize` (frog_env.research.sensitivity, .optimize)."""
 
 import json
 

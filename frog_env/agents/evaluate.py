@@ -95,7 +95,7 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
 
 
 def gradient_optimum_stroke(task, env_kwargs: dict) -> dict | None:
-    """The torch twin's gradient-ascent optimum (frog_env.torch_model.optimize) of a one-stroke
+    """The torch twin's gradient-ascent optimum (frog_env.research.optimize) of a one-stroke
     episode from rest, as a stroke with its reward; None for other episodes and rewards."""
     from frog_env.research.optimize import REWARDS, gradient_optimum
 

@@ -263,7 +263,7 @@ def cmd_configs(args) -> None:
 def cmd_warmup(args) -> None:
     """Compile (or load from the cache) the kernels of every public call: one stroke and a
     batch (the serial and the threaded kernel), the env and the vector env, one step each;
-    say whether the ahead-of-time kernels (frog_env.precompiled) serve the single env."""
+    say whether the ahead-of-time kernels (frog_env.compile.precompiled) serve the single env."""
     import time
 
     import gymnasium as gym

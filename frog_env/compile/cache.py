@@ -1,11 +1,12 @@
-"""numba's dispatchers for `frog_env.jit.njit`, with an on-disk cache keyed by every module
-frog_env compiles from. Imported, with numba, by the first compiled call (frog_env.jit).
+"""numba's dispatchers for `frog_env.compile.jit.njit`, with an on-disk cache keyed by every module
+frog_env compiles from. Imported, with numba, by the first compiled call (frog_env.compile.jit).
 
 numba keys a function's cache on the source of its own file only, so a cached kernel keeps
 stale code of an equation edited in another module (numba issue #1833: the kernel compiles
 the equations of several modules, and the env's bookkeeping compiles the glide). Here the
-cache of every function is keyed by one digest of all of `frog_env.sources.COMPILED_MODULES`:
-an edit to any of them recompiles everything once, and never runs stale code.
+cache of every function is keyed by one digest of all of
+`frog_env.compile.sources.COMPILED_MODULES`: an edit to any of them recompiles everything
+once, and never runs stale code.
 
 Where the cache lives: `$NUMBA_CACHE_DIR/frog_env-<digest>` if that variable is set, else
 numba's user-wide cache folder (`~/.cache/numba/frog_env-<digest>` on Linux). Nothing is

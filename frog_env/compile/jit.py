@@ -1,11 +1,11 @@
-"""`njit`: numba's, with frog_env's options and cache (frog_env.numba_cache), made on first use.
+"""`njit`: numba's, with frog_env's options and cache (frog_env.compile.cache), made on first use.
 
 Importing numba takes about half a second. Where the ahead-of-time kernels serve a process
-(frog_env.precompiled: a single env, batches of a few strokes), it never needs numba. So
+(frog_env.compile.precompiled: a single env, batches of a few strokes), it never needs numba. So
 until a compiled function is first called, `njit` hands out `LazyDispatcher` stand-ins, and
 `prange` is one too. That first call makes every dispatcher (`make_all`) and puts each in the
 place of its stand-in: in the package's modules, and in every namespace compiled code reads
-names from (the compiled functions' globals, `frog_env.builds`' clones among them), so that
+names from (the compiled functions' globals, `frog_env.kernel.builds`' clones among them), so that
 numba compiles against its own objects only. Under NUMBA_DISABLE_JIT, numba is imported at
 once and `njit` returns the plain function.
 """
@@ -52,7 +52,7 @@ class LazyDispatcher:
         return _made(self).__reduce__()
 
     def __repr__(self):
-        return f"<frog_env.jit.LazyDispatcher {self.py_func.__qualname__}>"
+        return f"<frog_env.compile.jit.LazyDispatcher {self.py_func.__qualname__}>"
 
 
 class _LazyNumbaName:

@@ -1,8 +1,8 @@
 """`FrogSwim-v0`: choose the power strokes of a swimming *Xenopus laevis*.
 
-The physics is `frog_env.model` (docs/model.md); the task's rules are `frog_env.swim_rules`,
-its arguments `frog_env.swim_task`. This module holds the single env, `FrogSwimEnv`, and
-names the vector env `FrogSwimVectorEnv` (`frog_env.swim_vector_env`), the registered
+The physics is `frog_env.model` (docs/model.md); the task's rules are `frog_env.env.rules`,
+its arguments `frog_env.env.task`. This module holds the single env, `FrogSwimEnv`, and
+names the vector env `FrogSwimVectorEnv` (`frog_env.env.vector`), the registered
 vector entry point.
 """
 

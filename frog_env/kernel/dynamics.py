@@ -1,9 +1,9 @@
 """Forward dynamics of the body: the equation of motion and the forces in it (docs/model.md §4).
 
 Compiled (numba), scalar functions of one instant of one stroke, called by the integrator's
-loop over strokes (`frog_env.integrator`) and by the reference solution
-(`FrogModel.simulate_reference`). The force laws are those of `frog_env.hydrodynamics` and
-`frog_env.kinematics`, called through their builds (`frog_env.builds`).
+loop over strokes (`frog_env.kernel.integrator`) and by the reference solution
+(`FrogModel.simulate_reference`). The force laws are those of `frog_env.physics.hydrodynamics` and
+`frog_env.physics.kinematics`, called through their builds (`frog_env.kernel.builds`).
 """
 
 from typing import NamedTuple

@@ -5,8 +5,8 @@ time steps in the outer loop and the strokes in the inner one, over arrays of st
 (structure of arrays), so that the compiler vectorizes across strokes; large batches are
 split into contiguous chunks, one per thread. Distance and the impulse of every thrust
 component are extra quadrature states of the same RK4 stages. From the samples, the peaks
-are located between them (`frog_env.peaks`), the summaries written by name
-(`frog_env.layout`), and the joint work integrated (`frog_env.work`).
+are located between them (`frog_env.kernel.peaks`), the summaries written by name
+(`frog_env.kernel.fields`), and the joint work integrated (`frog_env.kernel.work`).
 
 Shapes: the kernel takes 1-D arrays of strokes (n,) and returns summaries (n, N_SUMMARY) and
 time series (N_CHANNELS, steps + 1, n); `frog_env.model` reshapes to the caller's batch.

@@ -3,7 +3,7 @@ its samples (docs/numerics.md §1-3), and the check that they are finite.
 
 The integrator keeps, per chunk of strokes, the samples (`SAMPLE` rows of a (5, steps + 1,
 strokes) array) and the impulses (`IMPULSE` rows); the outputs go to the columns and
-channels of `frog_env.layout`, by name.
+channels of `frog_env.kernel.fields`, by name.
 """
 
 from typing import NamedTuple

@@ -1,7 +1,7 @@
 """Joint power and work of both legs over one stroke, and the COM work (docs/model.md §5).
 
-Compiled (numba). At every sample of a stroke, the leg's inverse dynamics (`frog_env.leg`,
-with the water's loads of `frog_env.hydrodynamics`) gives the moment at each joint, split
+Compiled (numba). At every sample of a stroke, the leg's inverse dynamics (`frog_env.physics.leg`,
+with the water's loads of `frog_env.physics.hydrodynamics`) gives the moment at each joint, split
 internal / external / hydrodynamic; times the joint's rate it is the joint's power, whose
 integral over the stroke (Simpson's rule over the samples) is its work.
 """

@@ -1,7 +1,7 @@
 """Hydrodynamic forces on the feet, the leg segments and the body (docs/model.md §3-5).
 
 Elementwise in every argument (scalars or broadcasting numpy arrays), using only arithmetic
-and numpy ufuncs, so that `frog_env.builds` can compile the same code with numba.
+and numpy ufuncs, so that `frog_env.kernel.builds` can compile the same code with numba.
 Divisions in the integrator's path are written as products with a reciprocal, a constant
 one or one that depends on the foot's state alone (shared by the calls at one state): the
 kernel is compiled without fastmath (docs/numerics.md), and a division costs as much as

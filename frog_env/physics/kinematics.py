@@ -1,7 +1,7 @@
 """Prescribed foot kinematics of one power stroke (docs/model.md §2).
 
 Elementwise: every argument may be a scalar or a numpy array, and arrays broadcast. The
-same functions are compiled by numba (`frog_env.builds`) for the integrator, so they use
+same functions are compiled by numba (`frog_env.kernel.builds`) for the integrator, so they use
 only arithmetic and numpy ufuncs. The profiles are written in tanh(u): the integrator
 tabulates tanh(u) once for every stroke, and tanh(phi - u) follows from the subtraction
 formula.

@@ -7,7 +7,7 @@ shank -> ankle -> foot. Segment angles are measured like the foot angle theta_f,
 Both legs are mirror images; each function here is for one leg.
 
 Elementwise (scalars or broadcasting arrays, arithmetic and numpy ufuncs only), so that
-`frog_env.builds` can compile the same code with numba.
+`frog_env.kernel.builds` can compile the same code with numba.
 """
 
 from typing import NamedTuple

@@ -96,7 +96,7 @@ def elasticity(value: float, slope: float, parameter: float) -> float | None:
 def drag_coefficient_check(
     config: Config, draws: int = 500, seed: int = 0, sampled: dict | None = None
 ) -> dict[str, Any]:
-    """The paper's C_D Monte-Carlo study (frog_env.paper.drag_coefficient_sensitivity: the
+    """The paper's C_D Monte-Carlo study (frog_env.research.sweeps.drag_coefficient_sensitivity: the
     compiled model, C_D ~ U(low, high), by default U(1.1, 2.0)) against its linearisation:
     s.d. of y is about |dy/dC_D| (high - low) / sqrt(12), dy/dC_D by autograd at the range's
     midpoint. `sampled`: the study's result if already run (its draws are then reused)."""
@@ -137,7 +137,7 @@ def sensitivity_table(
 ) -> dict[str, Any]:
     """Elasticities d ln y / d ln p of OUTPUTS for every parameter, per stroke (default: the
     paper's four, from rest), and the C_D check (`sampled`: the result of
-    frog_env.paper.drag_coefficient_sensitivity, if already run); a JSON-ready dict."""
+    frog_env.research.sweeps.drag_coefficient_sensitivity, if already run); a JSON-ready dict."""
     config = load_config(config)
     strokes = dict(strokes) if strokes is not None else paper_stroke_inputs(config)
     model = load_torch_model(config)

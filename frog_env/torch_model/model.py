@@ -1,6 +1,6 @@
 """The swimming model of docs/model.md, written in plain PyTorch, equation by equation.
 
-An independent twin of the compiled kernel (`frog_env.dynamics`): float64 tensors, every
+An independent twin of the compiled kernel (`frog_env.kernel.dynamics`): float64 tensors, every
 operation differentiable, batched over any broadcastable stroke inputs. The section numbers
 are those of docs/model.md. Shapes: strokes are flattened to a batch axis
 (n,); time samples add a leading axis, (steps + 1, n).
