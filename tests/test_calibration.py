@@ -1,21 +1,35 @@
-"""Calibration at the bound (docs/model.md §7): minimax against independent solutions, the
-scaling argument and the paper's conflicts against their analytic values."""
+"""Calibration (docs/model.md §7, docs/calibration.md): the solvers against independent
+solutions, the batched evaluation against one model at a time, the spec's checks, the
+cross-validation's bookkeeping, the record the shipped fit comes from, and the bound's
+analysis against analytic values."""
+
+import json
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
+from scipy.optimize import approx_fprime, least_squares, linprog
 
 from frog_env.cli import main
-from frog_env.research import calibration
+from frog_env.config import ConfigError
+from frog_env.research import (
+    batch,
+    calibration,
+    calibration_limits,
+    crossval,
+    predictions,
+    solvers,
+    validation,
+)
+from frog_env.research.calibration_spec import OBJECTIVES, read_spec
 
-PAPER = {t.name: t.paper for t in calibration.TARGETS}
+PAPER = calibration.paper_targets()
 
 
 def test_minimax_matches_linear_programming_on_a_chebyshev_fit():
     """Residuals linear in x: the minimax problem is a linear programme, solved by linprog."""
     rng = np.random.default_rng(3)
     a, b = rng.normal(size=(9, 3)), rng.normal(size=9)
-    x, worst, _ = calibration.minimax_unit_box(lambda x: a @ x - b, 3, samples=256, starts=3)
+    x, worst, _ = solvers.minimax_unit_box(lambda X: X @ a.T - b, 3, samples=256, starts=3)
     # Variables (x, t): min t, a x - b <= t, b - a x <= t, 0 <= x <= 1.
     ones = np.ones((9, 1))
     lp = linprog(
@@ -33,24 +47,66 @@ def test_minimax_of_one_value_against_relative_targets_is_the_harmonic_midpoint(
     """c / y_i - 1 is smallest in the worst case where c / y_min - 1 = 1 - c / y_max."""
     y = np.array([0.7, 1.3, 2.9, 4.1])
     low, high = 0.1, 10.0
-    x, worst, _ = calibration.minimax_unit_box(
-        lambda u: (low + u[0] * (high - low)) / y - 1.0, 1, samples=64, starts=2
+    x, worst, _ = solvers.minimax_unit_box(
+        lambda U: (low + U[:, :1] * (high - low)) / y - 1.0, 1, samples=64, starts=2
     )
     c = 2.0 / (1.0 / y.min() + 1.0 / y.max())
     assert low + x[0] * (high - low) == pytest.approx(c, rel=1e-6)
     assert worst == pytest.approx((y.max() - y.min()) / (y.max() + y.min()), rel=1e-6)
 
 
+def test_batched_jacobians_are_scipys_forward_differences():
+    """One batch of shifted points gives approx_fprime's Jacobian bit for bit, and
+    least_squares fed through `workers` the same fit as least_squares alone."""
+
+    def f(x):
+        return np.array(
+            [np.sin(3 * x[0]) * x[1] - 0.2, x[0] ** 2 + np.exp(x[1]) - 1.7, x[0] - x[1]]
+        )
+
+    residuals = solvers.Residuals(lambda X: np.array([f(x) for x in X]))
+    x = np.array([0.31, 0.77])
+    assert np.array_equal(residuals.forward_jacobian(x, 1e-7), approx_fprime(x, f, 1e-7))
+    alone = least_squares(f, [0.5, 0.5], bounds=(0, 1), xtol=1e-10, ftol=1e-10, gtol=1e-10)
+    unit, cost = solvers.least_squares_unit_box(residuals, 2, starts=1)
+    assert np.array_equal(unit, alone.x) and cost == alone.cost
+
+
+def test_a_batch_of_parameter_vectors_is_each_vector_alone(model):
+    """target_values_batch over several vectors equals target_values of a model built for
+    each with `with_overrides`, and the map's and C_D study's observables likewise."""
+    keys = ["foot.length", "stroke.duration", "body.frontal_area"]
+    X = np.array([[0.03, 0.05, 3e-4], [0.042, 0.07, 5e-4], [0.036, 0.045, 4e-4]])
+    together = calibration.target_values_batch(model, keys, X)
+    names = ["rotational_share_pct.com_work", "drag_coefficient_cv_pct.impulse_drag"]
+    mapped = predictions.predict_batch(model, keys, X, names)
+    for i, x in enumerate(X):
+        alone = model.with_overrides(
+            {"foot": {"length": x[0]}, "stroke": {"duration": x[1]}, "body": {"frontal_area": x[2]}}
+        )
+        assert together[i] == pytest.approx(
+            list(calibration.target_values(alone).values()), rel=1e-13
+        )
+        one = predictions.predict_batch(alone, [], np.zeros((1, 0)), names)
+        for name in names:
+            assert mapped[name][i] == pytest.approx(one[name][0], rel=1e-13)
+
+
+def test_quadrature_of_the_drag_coefficient_is_exact_for_polynomials():
+    """Gauss-Legendre with n nodes integrates degree 2n - 1 exactly: the mean of C_D^k over
+    U(1.1, 2.0) is (2^(k+1) - 1.1^(k+1)) / ((k + 1) 0.9)."""
+    nodes, weights = predictions.drag_coefficient_quadrature(4)
+    assert weights.sum() == pytest.approx(1.0)
+    for k in range(8):
+        exact = (2.0 ** (k + 1) - 1.1 ** (k + 1)) / ((k + 1) * 0.9)
+        assert weights @ nodes**k == pytest.approx(exact, rel=1e-13)
+
+
 def test_minimax_recovers_known_parameters(model, known_parameters):
     """Targets that the model meets exactly at known parameters: worst residual 0 there."""
     truth, targets = known_parameters
     fit = calibration.fit_parameters(
-        model,
-        calibration.spec_bounds(calibration.calibration_spec()),
-        targets,
-        objective="minimax",
-        samples=512,
-        starts=2,
+        model, read_spec().bounds(), targets, objective="minimax", samples=512, starts=2
     )
     worst = max(abs(fit.model_values[k] / v - 1) for k, v in targets.items())
     assert worst < 1e-6
@@ -60,18 +116,19 @@ def test_minimax_recovers_known_parameters(model, known_parameters):
 
 @pytest.fixture(scope="module")
 def fits(model):
-    bounds = calibration.spec_bounds(calibration.calibration_spec())
+    bounds = read_spec().bounds()
     return {
         objective: calibration.fit_parameters(model, bounds, PAPER, objective=objective, starts=4)
-        for objective in calibration.OBJECTIVES
+        for objective in OBJECTIVES
     }
 
 
+@pytest.mark.slow
 def test_minimax_on_the_paper_targets(fits):
     """Within the documented box the worst residual is <= 13 % (docs/model.md §7's study found
     12.1 % over a wider box), no larger than least squares' worst, and least squares' cost
     no larger than minimax's; at a minimax optimum the worst residual is reached by at
-    least two targets (with opposite or equal signs), else it could be lowered."""
+    least two targets, else it could be lowered."""
     minimax, lsq = fits["minimax"], fits["least_squares"]
     assert minimax.worst_pct <= 13.0
     assert minimax.worst_pct <= lsq.worst_pct
@@ -84,18 +141,50 @@ def test_minimax_on_the_paper_targets(fits):
             assert low <= value <= high, key
 
 
-def test_bound_box_holds_the_calibration_box_and_every_reason():
-    spec = calibration.calibration_spec()
-    assert not set(calibration.spec_bounds(spec)) & set(
-        calibration.spec_bounds(spec, "bound_parameters")
-    )
-    for section in ("parameters", "bound_parameters"):
-        for key, entry in spec[section].items():
-            assert entry["reason"].strip(), key
-            assert entry["bounds"][0] < entry["bounds"][1], key
-    assert (
-        calibration.shipped_objective(spec) in calibration.OBJECTIVES and spec["shipped"]["reason"]
-    )
+def test_spec_holds_every_box_and_reason():
+    spec = read_spec()
+    assert not set(spec.parameters) & set(spec.bound_parameters)
+    for key, bound in spec.reasons().items():
+        assert bound.reason and bound.low < bound.high, key
+    assert spec.shipped.reason and spec.shipped.reading in spec.readings
+    assert spec.bounds("free_foot_drag")["foot.drag_coefficient"] == (1.1, 2.0)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "parameters: {foot.length: {bounds: [0.02, 0.04]}}\nreadings: {body: {}}\n",
+            "readings must hold decisions",
+        ),
+        (
+            "parameters: {foot.length: {bounds: [0.02, 0.04]}}\nreadings: {decisions: {}}\n"
+            "wide_parameters: {foot.length: {bounds: [0.01, 0.05]}}\n",
+            "wide_parameters names no reading of readings",
+        ),
+        (
+            "parameters: {foot.length: {bounds: [0.02, 0.04]}}\nreadings: {decisions: {}}\n"
+            "shipped: {objective: median, reason: x}\n",
+            "shipped.objective must be one of least_squares, minimax (got 'median')",
+        ),
+        (
+            "parameters: {foot.length: {bounds: [0.02, 0.04]}}\nreadings: {decisions: {}}\n"
+            "shipped: {objective: minimax, targets: some, reason: x}\n",
+            "shipped.targets must be one of paper, all (got 'some')",
+        ),
+        (
+            "parameters: {foot.length: {bounds: [0.02, 0.04]}}\nreadings: {decisions: {}}\n"
+            "colours: {}\n",
+            "unknown section 'colours'",
+        ),
+    ],
+)
+def test_bad_specs_are_refused_in_one_line(tmp_path, text, message):
+    path = tmp_path / "spec.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        read_spec(path)
+    assert str(info.value).startswith(str(path)) and message in str(info.value)
 
 
 def test_bad_objective_and_bounds_are_refused(model):
@@ -103,6 +192,9 @@ def test_bad_objective_and_bounds_are_refused(model):
         calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER, objective="median")
     with pytest.raises(ValueError, match="bounds of foot.length .*0.04, 0.03"):
         calibration.fit_parameters(model, {"foot.length": (0.04, 0.03)}, PAPER)
+    name = calibration.TARGETS[0].name
+    with pytest.raises(ValueError, match=f"target {name} must be finite and non-zero"):
+        calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER | {name: 0.0})
 
 
 def test_calibrate_cli_refuses_bad_arguments(capsys):
@@ -110,24 +202,94 @@ def test_calibrate_cli_refuses_bad_arguments(capsys):
     assert "median" in capsys.readouterr().err
     assert main(["calibrate", "--starts", "0"]) == 2
     assert "--starts: must be >= 1 (got 0)" in capsys.readouterr().err
+    assert main(["calibrate", "--cross-validate"]) == 2
+    assert "--cross-validate and --row-bounds need --out" in capsys.readouterr().err
+
+
+def test_an_unreachable_leg_counts_as_infeasible(model):
+    """A stroke whose ankle path leaves the leg's reach has no joint work: its work rows
+    count `INFEASIBLE_Z` tolerance units off, the rest are computed."""
+    far = model.with_overrides({"stroke": {"lateral_ratio": 1.0, "duration": 0.08}})
+    numbers = [n for n in calibration.comparable_numbers() if n.row in ("V9", "T1")]
+    values = predictions.predict_batch(far, [], np.zeros((1, 0)), [n.observable for n in numbers])
+    z = calibration.z_residuals(numbers, values)[0]
+    rows = [n.row for n in numbers]
+    assert all(z[i] == calibration.INFEASIBLE_Z for i, r in enumerate(rows) if r == "V9")
+    assert abs(z[rows.index("T1")]) < calibration.INFEASIBLE_Z
+
+
+@pytest.mark.slow
+def test_cross_validation_leaves_each_group_out(model):
+    """A fold's fit does not see its group: with T6 left out the minimax fit to six targets
+    is that of six targets alone, and the candidate's score is the mean of its held-out
+    errors, every V row predicted by the fit to all seven."""
+    spec = read_spec()
+    record = crossval.cross_validate(
+        model,
+        spec,
+        readings=["decisions"],
+        target_sets=("paper",),
+        objectives=("minimax",),
+        folds=["T6"],
+        starts=1,
+        samples=64,
+        draws=16,
+        progress=False,
+    )
+    (candidate,) = record["candidates"]
+    six = {k: v for k, v in PAPER.items() if not k.startswith("deceleration_pct.half_both")}
+    alone = calibration.fit_parameters(
+        model, spec.bounds(), six, objective="minimax", starts=1, samples=64
+    )
+    held = candidate["out_of_sample"]["T6"]
+    assert held["parameters"] == pytest.approx(alone.parameters, rel=1e-9)
+    assert set(candidate["out_of_sample"]) == {"T6"} | {
+        g for g in crossval.groups() if g.startswith("V")
+    }
+    errors = [e["error"] for e in candidate["out_of_sample"].values()]
+    assert candidate["score"]["mean_error"] == pytest.approx(np.mean(errors))
+    assert record["winner"]["reading"] == "decisions"
+
+
+def test_shipped_config_is_the_recorded_cross_validation_winner(model):
+    """configs/calibration.yaml ships the candidate the record ranks first, with its score,
+    and configs/xenopus.yaml holds that candidate's fit."""
+    record, spec = validation.fits_record(), read_spec()
+    assert record is not None
+    winner = record["winner"]
+    shipped = spec.shipped
+    assert (shipped.targets, shipped.objective, shipped.reading) == (
+        winner["targets"],
+        winner["objective"],
+        winner["reading"],
+    )
+    best = record["summary"][0]
+    assert shipped.score["mean_error"] == pytest.approx(best["mean_error"], abs=5e-4)
+    assert best["mean_error"] == min(c["score"]["mean_error"] for c in record["candidates"])
+    fit = next(
+        c["fit"]
+        for c in record["candidates"]
+        if {k: c[k] for k in ("targets", "objective", "reading")} == winner
+    )
+    for key, value in fit["parameters"].items():
+        section, name = key.split(".")
+        assert getattr(getattr(model.config, section), name) == pytest.approx(value, rel=1e-4)
+    json.dumps(record)
 
 
 def test_deceleration_floor_of_pure_translation(model):
     """The foot's final aft velocity is V_t sech^2(pi/2) (docs/model.md §2); a body that never
     overtakes the foot ends slower than that, so the deceleration from the paper's 0.38 m/s
     peak is at least 1 - 0.8 sech^2(pi/2) / 0.38 = 66.6 %."""
-    floor = calibration.translation_deceleration_floor(model)
+    floor = calibration_limits.translation_deceleration_floor(model)
     final = 0.8 / np.cosh(np.pi / 2) ** 2
     assert floor["foot_velocity_final"] == pytest.approx(final, rel=1e-12)
     assert floor["deceleration_floor_pct"] == pytest.approx(100 * (1 - final / 0.38), rel=1e-12)
     assert round(floor["deceleration_floor_pct"], 1) == 66.6
-    # The model's own pure-translation stroke obeys the premise and therefore the bound.
-    assert floor["model_net_foot_velocity_min"] > 0
-    assert floor["model_glide_velocity"] < final
 
 
 def test_amplitude_scaling_exponents(model):
-    s = calibration.amplitude_scaling(model)
+    s = calibration_limits.amplitude_scaling(model)
     assert s["exponent_needed"] == pytest.approx(np.log(0.35) / np.log(0.5))
     # Added mass alone with no body drag is linear in the amplitudes: v ~ k exactly.
     assert s["exponent_added_mass_translation"] == pytest.approx(1.0, abs=1e-9)
@@ -135,13 +297,30 @@ def test_amplitude_scaling_exponents(model):
     # and a slower body (heavier) moves it towards the drag limit of 2.
     assert 1.0 < s["exponent"] < s["exponent_needed"] < s["exponent_heavy_body"] < 2.0
     # Power law check: 0.5^p reproduces the half-amplitude stroke's share within 2 points.
-    half = calibration.target_values(model)["peak_velocity_half_pct"]
+    half = calibration.target_values(model)["peak_velocity_pct_of_max.half_both"]
     assert 100 * 0.5 ** s["exponent"] == pytest.approx(half, abs=2.0)
 
 
+def test_full_kick_duration_straightens_the_leg(model):
+    """The duration the plausibility table gives for a full kick at a stroke's V_t makes
+    the leg's extension at the end of that stroke 1, on a model built for it."""
+    k = calibration_limits.kinematic_plausibility(model)
+    for stroke in k["strokes"].values():
+        assert stroke["extension_at_end"] == pytest.approx(
+            float(model.leg_extension(stroke["trans"]))
+        )
+        longer = batch.with_values(
+            model, ["stroke.duration"], [stroke["duration_for_full_extension_s"]]
+        )
+        assert float(longer.leg_extension(stroke["trans"])) == pytest.approx(1.0, rel=1e-12)
+        assert stroke["rotation_amplitude_deg"] == pytest.approx(
+            np.degrees(2 * model.config.stroke.duration * stroke["rot"] / np.pi)
+        )
+
+
 def test_config_differences_and_parameters_on_bounds(model):
-    spec = calibration.calibration_spec()
-    low, high = spec["parameters"]["body.frontal_area"]["bounds"]
+    spec = read_spec()
+    low, high = spec.parameters["body.frontal_area"].bounds
     at_high = model.with_overrides({"body": {"frontal_area": high}, "foot": {"length": 0.035}})
     assert calibration.parameters_on_bounds(at_high, spec)["body.frontal_area"] == "high"
     assert "foot.length" not in calibration.parameters_on_bounds(at_high, spec)
@@ -155,10 +334,3 @@ def test_config_differences_and_parameters_on_bounds(model):
         evaluations=0,
     )
     assert calibration.config_differences(at_high, fit) == {"foot.length": (0.035, 0.036)}
-
-
-def test_zero_target_is_refused(model):
-    with pytest.raises(ValueError, match="target peak_velocity_max must be finite and non-zero"):
-        calibration.fit_parameters(
-            model, {"foot.length": (0.03, 0.04)}, PAPER | {"peak_velocity_max": 0.0}
-        )

@@ -156,10 +156,10 @@ def test_empty_spec_or_config_argument_is_an_error(capsys):
 
 def test_shipped_calibration_spec_passes_the_checks():
     from frog_env.config import shipped_configs
-    from frog_env.research.calibration import calibration_spec
+    from frog_env.research.calibration_spec import read_spec
 
-    spec = calibration_spec(shipped_configs()["calibration"])
-    assert "foot.length" in spec["parameters"] and "decisions" in spec["readings"]
+    spec = read_spec(shipped_configs()["calibration"])
+    assert "foot.length" in spec.parameters and "decisions" in spec.readings
 
 
 @pytest.mark.slow

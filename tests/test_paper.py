@@ -7,8 +7,11 @@ import numpy as np
 import pytest
 
 from frog_env.cli import main
-from frog_env.research import calibration, sweeps
+from frog_env.research import calibration, figures, sweeps
+from frog_env.research.calibration_spec import OBJECTIVES, read_spec
+from frog_env.research.published import published_rows
 from frog_env.research.reproduce import reproduce
+from frog_env.research.reproduce_report import write_figures
 
 
 @pytest.fixture(scope="module")
@@ -87,63 +90,78 @@ def test_pls_shares_of_the_model_are_fractions(table):
 def test_calibration_recovers_known_parameters(model, known_parameters):
     """Targets produced by the model itself at known parameters are fitted back."""
     truth, targets = known_parameters
-    bounds = {
-        k: tuple(v["bounds"]) for k, v in calibration.calibration_spec()["parameters"].items()
-    }
-    fit = calibration.fit_parameters(model, bounds, targets, starts=2)
+    fit = calibration.fit_parameters(model, read_spec().bounds(), targets, starts=2)
     for key, value in truth.items():
         assert fit.parameters[key] == pytest.approx(value, rel=1e-4), key
     assert fit.cost < 1e-12 and not fit.on_bound
 
 
 def test_calibration_spec_bounds_hold_the_shipped_config(model):
-    spec = calibration.calibration_spec()
-    for key, entry in spec["parameters"].items():
+    spec = read_spec()
+    for key, (low, high) in spec.bounds(spec.shipped.reading).items():
         section, name = key.split(".")
-        low, high = entry["bounds"]
         assert low <= getattr(getattr(model.config, section), name) <= high, key
-        assert entry["reason"]
+        assert spec.reasons()[key].reason
 
 
 @pytest.mark.slow
-def test_report_lists_every_target(model, tmp_path):
+def test_report_lists_every_row(model, tmp_path):
     reproduce(
         model, tmp_path, n=5, draws=8, progress=False, calibration_starts=1, calibration_samples=64
     )
     text = (tmp_path / "report.md").read_text()
     data = json.loads((tmp_path / "report.json").read_text())
+    # The validation table comes first, and holds every row with its verdict.
+    assert text.index("beside the model") < text.index("## Fits to the seven targets")
+    rows = {r["id"]: r for r in data["validation"]["rows"]}
+    assert list(rows) == [r.id for r in published_rows()]
     values = calibration.target_values(model)
     for target in calibration.TARGETS:
         assert target.description in text
         row = next(t for t in data["targets"] if t["name"] == target.name)
         assert row["paper"] == target.paper and row["model"] == values[target.name]
     assert len(np.loadtxt(tmp_path / "sweep.csv", delimiter=",", skiprows=1)) == 25
-    for column in (
-        "peak_velocity",
-        "glide_velocity",
-        "com_work",
-        "joint_work",
-        "efficiency",
-        "deceleration_pct",
-    ):
+    for column in figures.MAPS:
         assert (tmp_path / f"map_{column}.png").stat().st_size > 0
     assert set(data["strokes"]) == set(sweeps.PAPER_STROKES)
     assert sum(data["pls_shares"]["peak_velocity"].values()) == pytest.approx(1.0)
-    # Both work readings: maps, and the efficiency of the stroke the paper names best,
-    # rerun on its own under each reading.
+    # Work maps under the other reading only: none repeats a map of the configured one.
+    for column in ("com_work", "joint_work", "efficiency"):
+        assert (tmp_path / f"map_{column}_net.png").stat().st_size > 0
+        assert not (tmp_path / f"map_{column}_absolute.png").exists()
+    # Both work readings: the efficiency of the stroke the paper names best, rerun alone.
     for reading in ("absolute", "net"):
-        for column in ("com_work", "joint_work", "efficiency"):
-            assert (tmp_path / f"map_{column}_{reading}.png").stat().st_size > 0
         alone = model.with_overrides({"readings": {"work": reading}}).simulate(0.4, 60.0)
         profile = data["work_readings"][reading]["efficiency"]
         assert profile["half_translation_full_rotation"] == pytest.approx(alone.efficiency)
         assert profile["full_rotation"]["max"] <= profile["map_max"]["value"]
-    # Calibration: residual tables of both objectives, the conflicts with their numbers.
     report = data["calibration"]
-    assert set(report["fits"]) == set(report["bound"]) == set(calibration.OBJECTIVES)
+    assert set(report["fits"]) == set(report["bound"]) == set(OBJECTIVES)
     floor = report["conflicts"]["no_negative_drag"]["deceleration_floor_pct"]
     assert floor == pytest.approx(100 * (1 - 0.8 / np.cosh(np.pi / 2) ** 2 / 0.38))
     assert f"**{floor:.1f} %**" in text and "## The bound" in text
+    # The figures are drawn from the record alone: the report module redraws them the same.
+    first = (tmp_path / "stroke_pure_rotation.png").read_bytes()
+    write_figures(data, tmp_path)
+    assert (tmp_path / "stroke_pure_rotation.png").read_bytes() == first
+
+
+def test_maps_mask_the_stroke_without_motion_and_show_efficiency_as_percent(tmp_path):
+    """The deceleration of the stroke without foot motion is undefined and left blank; the
+    efficiency map is % of its maximum (the paper's Fig. 8C), 100 at the maximum."""
+    import matplotlib.image
+
+    trans, rot = np.linspace(0, 0.8, 5), np.linspace(0, 60, 5)
+    z = np.add.outer(trans, rot / 100)
+    figures.performance_map(trans, rot, z, "deceleration_pct", tmp_path / "d.png")
+    figures.performance_map(
+        trans, rot, np.where(z > 0, z, 1.0), "deceleration_pct", tmp_path / "e.png"
+    )
+    # Only the cell of (0, 0) differs: drawn from z there or not at all, it looks the same.
+    assert np.array_equal(
+        matplotlib.image.imread(tmp_path / "d.png"), matplotlib.image.imread(tmp_path / "e.png")
+    )
+    assert figures.MAPS["efficiency"][1] is True
 
 
 def test_sweep_cli(tmp_path, capsys):

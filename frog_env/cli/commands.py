@@ -123,26 +123,90 @@ def cmd_sweep(args) -> None:
     sweeps.write_sweep_csv(out / "sweep.csv", table)
     for phase in args.phase:
         for column in figures.MAPS:
-            figures.performance_map(
-                table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase
-            )
+            figures.sweep_map(table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase)
     print(f"wrote {out / 'sweep.csv'} ({len(table['peak_velocity'])} strokes) and maps")
 
 
 def cmd_calibrate(args) -> None:
-    from ..research import calibration
+    from ..research import calibration, crossval
+    from ..research.calibration_spec import read_spec
 
     _output_file(args.out)
-    spec = calibration.calibration_spec(args.spec)
+    if (args.cross_validate or args.row_bounds) and not args.out:
+        raise UsageError("--cross-validate and --row-bounds need --out FILE.json for the record")
+    spec = read_spec(args.spec)
     model = load_model(args.config)
+    if args.row_bounds:
+        from ..research import calibration_limits, validation
+
+        off = [r["id"] for r in validation.table(model)["rows"] if r["verdict"] == "off"]
+        bounds = calibration_limits.row_bounds(model, spec, off, progress=_progress(args))
+        bounds["_command"] = "frogswim calibrate --row-bounds" + _argument_text(args)
+        io.write_json(args.out, bounds)
+        for row, b in bounds.items():
+            if not row.startswith("_"):
+                print(f"{row}: smallest error {b['error']:.3f} ({b['closest_reading']})")
+        print(f"wrote {args.out}")
+        return
+    if args.cross_validate:
+        record = crossval.cross_validate(
+            model, spec, starts=args.starts, samples=args.samples, progress=_progress(args)
+        )
+        record["command"] = "frogswim calibrate --cross-validate" + _argument_text(args)
+        io.write_json(args.out, record)
+        print(cross_validation_text(record))
+        print(f"wrote {args.out}")
+        return
+    targets = args.targets or spec.shipped.targets
     if args.bound:
-        fits = list(calibration.calibration_bound(model, spec, starts=args.starts).values())
+        fits = [
+            calibration.fit(model, spec, "decisions", o, targets, bound=True, starts=args.starts)
+            for o in calibration.OBJECTIVES
+        ]
     else:
-        fits = calibration.calibrate(model, spec, starts=args.starts, objective=args.objective)
+        fits = calibration.calibrate(
+            model,
+            spec,
+            starts=args.starts,
+            objective=args.objective,
+            targets=targets,
+            samples=args.samples,
+        )
     print(calibration_text(fits))
     if args.out:
         io.write_json(args.out, [f.to_dict() for f in fits])
         print(f"wrote {args.out}")
+
+
+def _progress(args) -> bool:
+    import sys
+
+    return not getattr(args, "quiet", False) and sys.stdout.isatty()
+
+
+def _argument_text(args) -> str:
+    text = "" if args.row_bounds else f" --starts {args.starts} --samples {args.samples}"
+    text += f" --out {args.out}"
+    text += f" --spec {args.spec}" if args.spec else ""
+    return text + (f" --config {args.config}" if args.config else "")
+
+
+def cross_validation_text(record: dict) -> str:
+    lines = [
+        "Leave-one-group-out cross-validation (docs/calibration.md): mean out-of-sample error",
+        "of each group in tolerance units (1 = the edge of agreement), best first",
+        f"{'targets':<8}{'objective':<15}{'reading':<24}{'mean':>7}{'rms':>7}"
+        f"{'reproduced':>12}{'fitted':>8}",
+    ]
+    for c in record["summary"]:
+        lines.append(
+            f"{c['targets']:<8}{c['objective']:<15}{c['reading']:<24}{c['mean_error']:>7.3f}"
+            f"{c['rms_error']:>7.3f}{c['reproduced']:>8} / {c['groups']:<3}"
+            f"{c['reproduced_in_sample']:>6}"
+        )
+    w = record["winner"]
+    lines.append(f"winner: targets {w['targets']}, {w['objective']}, reading {w['reading']}")
+    return "\n".join(lines)
 
 
 def calibration_text(fits) -> str:
@@ -150,10 +214,13 @@ def calibration_text(fits) -> str:
 
     labels = [f"{f.reading}, {f.objective}" for f in fits]
     width = max(len(label) for label in labels) + 2
-    lines = ["Targets (docs/model.md §7): paper, and the model (error) for each fit"]
+    lines = [
+        "Targets (docs/model.md §7): paper, and the model (error) for each fit "
+        f"(fitted to: {fits[0].targets})"
+    ]
     lines.append(f"{'':<44}{'paper':>8}" + "".join(f"{label:>{width}}" for label in labels))
     for t in TARGETS:
-        row = f"{t.name:<44}{t.paper:>8g}"
+        row = f"{t.row + ' ' + t.name:<44}{t.paper:>8g}"
         row += "".join(
             f"{f.model_values[t.name]:>{width - 10}.3f} ({f.errors_pct()[t.name]:+5.1f}%)"
             for f in fits
@@ -161,8 +228,10 @@ def calibration_text(fits) -> str:
         lines.append(row)
     lines.append("")
     for f in fits:
+        what = "worst residual" if f.targets == "paper" else "worst |z| (tolerance units)"
+        worst = f"{f.worst_pct:.2f} %" if f.targets == "paper" else f"{f.worst:.3f}"
         lines.append(
-            f"reading {f.reading}, {f.objective}: worst residual {f.worst_pct:.2f} %, "
+            f"reading {f.reading}, {f.objective}: {what} {worst}, "
             f"cost 0.5 sum r^2 = {f.cost:.4g} ({f.evaluations} model evaluations)"
         )
         for key, value in f.parameters.items():
@@ -172,17 +241,36 @@ def calibration_text(fits) -> str:
     return "\n".join(lines)
 
 
+def cmd_validate(args) -> None:
+    from ..research import validation
+    from ..research.validation_report import validation_markdown, validation_text
+
+    if args.out:
+        _output_folder(args.out)
+    record = validation.validate(load_model(args.config), config=args.config)
+    if args.out:
+        io.write_json(Path(args.out) / "validation.json", record)
+        io.write_text(Path(args.out) / "validation.md", validation_markdown(record))
+    print(io.json_text(record) if args.json else validation_text(record))
+
+
 def cmd_reproduce(args) -> None:
     from ..research.reproduce import reproduce
 
     _output_folder(args.out)
+    from ..research.validation_report import counts_sentence
+
     report = reproduce(
-        load_model(args.config), args.out, n=args.n, draws=args.draws, config=args.config
+        load_model(args.config),
+        args.out,
+        n=args.n,
+        draws=args.draws,
+        config=args.config,
+        progress=_progress(args),
     )
-    worst = max(abs(t["error_pct"]) for t in report["targets"])
     print(
         f"wrote {args.out}/report.md, report.json, sweep.csv and figures in "
-        f"{report['seconds']:.1f} s; largest calibration-target error {worst:.1f} %"
+        f"{report['seconds']:.1f} s; {counts_sentence(report['validation']['counts'])}"
     )
 
 

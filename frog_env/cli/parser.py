@@ -65,21 +65,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--objective",
         choices=("least_squares", "minimax"),
-        help="sum of squared / worst relative residual (default: the spec's shipped)",
+        help="sum of squared / worst residual (default: the spec's shipped)",
+    )
+    p.add_argument(
+        "--targets",
+        choices=("paper", "all"),
+        help="the seven targets of docs/model.md §7, or every number the paper prints (a fit, "
+        "not a prediction; default: the spec's shipped)",
     )
     p.add_argument(
         "--bound",
         action="store_true",
         help="both objectives over the wider box of the spec's bound_parameters",
     )
+    p.add_argument(
+        "--cross-validate",
+        action="store_true",
+        help="leave-one-row-out cross-validation of every objective, reading and target set "
+        "(tens of minutes); writes its record to --out",
+    )
+    p.add_argument(
+        "--row-bounds",
+        action="store_true",
+        help="the closest each row the configuration leaves off can come, over the bound's "
+        "box under each reading (minutes); writes its record to --out",
+    )
     p.add_argument("--starts", type=_at_least(1), default=4, help="starting points per fit")
-    p.add_argument("--out", help="write the fits as JSON")
+    p.add_argument(
+        "--samples", type=_at_least(1), default=4096, help="Sobol points of each minimax fit"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", help="write the fits (or the cross-validation) as JSON")
     p.set_defaults(func=commands.cmd_calibrate)
+
+    p = sub.add_parser(
+        "validate", help="every number the paper prints beside the model, with a verdict"
+    )
+    _add_config_argument(p)
+    p.add_argument("--json", action="store_true", help="print the record as JSON")
+    p.add_argument("--out", help="write validation.md and validation.json here")
+    p.set_defaults(func=commands.cmd_validate)
 
     p = sub.add_parser("reproduce", help="regenerate the paper's simulation results and a report")
     _add_config_argument(p)
     p.add_argument("--n", type=_grid_steps, default=33, help="grid steps per axis (default 33)")
     p.add_argument("--draws", type=_at_least(2), default=500, help="C_D sensitivity draws")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=commands.cmd_reproduce, extras=("analysis",))
 

@@ -72,9 +72,23 @@ lateral_parameters:
     bounds: [0.0, 1.0]
     reason: the foot's lateral speed is at most about its aft speed
 
-# The readings of docs/model.md §7 fitted side by side (config overrides of each).
+# Fitted as well in the free_foot_drag reading only.
+free_foot_drag_parameters:
+  foot.drag_coefficient:
+    bounds: [1.1, 2.0]
+    reason: >-
+      the paper's own range; a flat plate broadside to the flow has C_D 1.98 in 2-D flow
+      but 1.17 at aspect ratio 1 (Hoerner 1965, Fluid-Dynamic Drag, ch. 3), and the foot is
+      about as wide as it is long (docs/model.md §3.1)
+
+# The readings fitted side by side (config overrides of each; `<reading>_parameters` holds
+# the parameters a reading frees as well). docs/model.md §3-5 and docs/calibration.md give
+# each one's reason.
 readings:
   decisions: {}
   body_velocity: {readings: {velocity_reference: body}}
   lateral: {}
   both_feet_full_widths: {readings: {eq1_feet: both_feet, widths: full}}
+  work_net: {readings: {work: net}}
+  paper_inertia: {leg: {segment_inertia: paper}}
+  free_foot_drag: {}

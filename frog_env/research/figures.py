@@ -1,5 +1,6 @@
 """Figures in the style of Richards (2008): performance-space maps (Fig. 7-8) and stroke
-time series (Fig. 5-6). Headless (matplotlib's Agg backend); each function writes a PNG."""
+time series (Fig. 5-6), drawn from plain arrays (a sweep table, or the record of
+`frogswim reproduce`). Headless (matplotlib's Agg backend); each function writes a PNG."""
 
 from __future__ import annotations
 
@@ -9,14 +10,29 @@ import numpy as np
 
 from ..io import atomic_path
 
-MAPS = {  # sweep column -> (title, as % of the map maximum?)
+MAPS = {  # column -> (title, colour bar: % of the map's maximum, or the value in %)
     "peak_velocity": ("Peak stroke velocity", True),
     "glide_velocity": ("Glide velocity", True),
     "com_work": ("COM work", True),
     "joint_work": ("Total joint work", True),
-    "efficiency": ("Efficiency (COM work / joint work)", False),
+    "efficiency": ("Efficiency (COM work / joint work)", True),  # as in the paper's Fig. 8C
     "deceleration_pct": ("Percentage deceleration", False),
 }
+# Fig. 5's colours: translational red, rotational blue; drag-based blue, added mass red.
+THRUST_PANELS = (
+    (
+        ("thrust", "total", "black", "-"),
+        ("thrust_translational", "translational", "tab:red", "--"),
+        ("thrust_rotational", "rotational", "tab:blue", ":"),
+    ),
+    (
+        ("thrust", "total", "black", "-"),
+        ("thrust_drag", "drag-based", "tab:blue", "--"),
+        ("thrust_added_mass", "added mass", "tab:red", ":"),
+    ),
+)
+X_LABEL = "peak foot rotational velocity W_r (rad/s)"
+Y_LABEL = "peak foot translational velocity V_t (m/s)"
 
 
 def _figure(width=6.0, height=4.5):
@@ -28,78 +44,68 @@ def _figure(width=6.0, height=4.5):
     return fig
 
 
-def _grid(table, phase):
-    keep = table["phase"] == phase
-    rot = np.unique(table["peak_rotational_velocity"][keep])
-    trans = np.unique(table["peak_translational_velocity"][keep])
-    return keep, trans, rot
-
-
 def performance_map(
-    table, column: str, path: str | Path, phase: float = 0.0, points=None, note: str = ""
+    trans, rot, z, column: str, path: str | Path, title_note: str = "", points=None
 ) -> None:
-    """Heat map of one sweep column over W_r (x) and V_t (y) with contour lines; `points`
-    are extra strokes to mark: a list of (rot, trans, label, marker); `note` is added to
-    the title (e.g. the work reading)."""
-    title, as_percent = MAPS.get(column, (column, False))
-    keep, trans, rot = _grid(table, phase)
-    z = np.asarray(table[column])[keep].reshape(len(trans), len(rot))
-    unit = "% of map maximum"
+    """Heat map with contour lines of one quantity z (len(trans), len(rot)) over W_r (x) and
+    V_t (y). Peak and glide velocity, the work maps and efficiency are drawn as % of the
+    map's maximum; deceleration as its value, with the stroke without foot motion (V_t =
+    W_r = 0, where it is undefined) masked. `points`: extra strokes to mark, a list of
+    (rot, trans, label, marker)."""
+    title, as_percent = MAPS.get(column, (column.replace("_", " "), False))
+    z = np.ma.masked_invalid(np.asarray(z, dtype=float))
+    if column == "deceleration_pct":
+        z[0, 0] = np.ma.masked
+    unit = "% of the map's maximum" if as_percent else "%"
     if as_percent:
         z = 100.0 * z / np.max(z)
-    elif column == "efficiency":
-        z, unit = 100.0 * z, "%"
-    else:
-        unit = "%"
     fig = _figure()
     ax = fig.add_subplot()
+    ax.set_facecolor("0.85")  # what is masked shows grey
     mesh = ax.pcolormesh(rot, trans, z, shading="auto", cmap="viridis")
     contours = ax.contour(rot, trans, z, levels=8, colors="white", linewidths=0.7)
     ax.clabel(contours, fmt="%.0f", fontsize=7)
-    fig.colorbar(mesh, ax=ax, label=unit)
+    fig.colorbar(mesh, ax=ax, label=f"{title.lower()}, {unit}")
     for r, t, label, marker in points or []:
         ax.plot(r, t, marker, ms=8, mec="black", label=label)
     if points:
         ax.legend(fontsize=7, loc="upper left")
-    ax.set_xlabel("peak foot rotational velocity W_r (rad/s)")
-    ax.set_ylabel("peak foot translational velocity V_t (m/s)")
-    ax.set_title(f"{title}, phase {phase:g}{note}", fontsize=10)
+    ax.set_xlabel(X_LABEL)
+    ax.set_ylabel(Y_LABEL)
+    ax.set_title(f"{title}{title_note}", fontsize=10)
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp)
 
 
-def stroke_series(res, index: int, title: str, path: str | Path) -> None:
-    """Velocity, total / translational / rotational thrust, drag / added-mass thrust."""
-    t = 1000 * res.t
+def sweep_map(table, column: str, path: str | Path, phase: float = 0.0) -> None:
+    """`performance_map` of one phase of a sweep table (frog_env.research.sweeps.sweep)."""
+    keep = table["phase"] == phase
+    trans = np.unique(table["peak_translational_velocity"][keep])
+    rot = np.unique(table["peak_rotational_velocity"][keep])
+    z = np.asarray(table[column])[keep].reshape(len(trans), len(rot))
+    performance_map(
+        trans, rot, z, column, path, title_note=f", rotation lag {phase:g} of the stroke"
+    )
+
+
+def stroke_series(series: dict, title: str, path: str | Path) -> None:
+    """One stroke's body velocity, then its thrust split translational / rotational, then
+    drag-based / added mass (the paper's Fig. 5), from arrays keyed by `SERIES_FIELDS`
+    names and `t` (s)."""
+    t = 1000 * np.asarray(series["t"])
     fig = _figure(6.0, 7.0)
-    ax_v, ax_tr, ax_da = fig.subplots(3, 1, sharex=True)
-    ax_v.plot(t, res.velocity[index], color="black")
+    ax_v, *thrust_axes = fig.subplots(3, 1, sharex=True)
+    ax_v.plot(t, series["velocity"], color="black", label="body")
     ax_v.set_ylabel("body velocity (m/s)")
     ax_v.set_title(title)
-    for key, style in (
-        ("thrust", "k-"),
-        ("thrust_translational", "b--"),
-        ("thrust_rotational", "r:"),
-    ):
-        ax_tr.plot(
-            t,
-            res[key][index],
-            style,
-            label=key.replace("thrust_", "") if key != "thrust" else "total",
-        )
-    for key, style in (("thrust", "k-"), ("thrust_drag", "g--"), ("thrust_added_mass", "m:")):
-        ax_da.plot(
-            t,
-            res[key][index],
-            style,
-            label=key.replace("thrust_", "") if key != "thrust" else "total",
-        )
-    for ax in (ax_tr, ax_da):
+    for ax, panel in zip(thrust_axes, THRUST_PANELS, strict=True):
+        for key, label, colour, style in panel:
+            ax.plot(t, series[key], linestyle=style, color=colour, label=label)
         ax.axhline(0, color="grey", lw=0.5)
-        ax.set_ylabel("thrust (N)")
+        ax.set_ylabel("thrust of both feet (N)")
         ax.legend(fontsize=7)
-    ax_da.set_xlabel("time (ms)")
+    thrust_axes[-1].set_xlabel("time in the power stroke (ms)")
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp)

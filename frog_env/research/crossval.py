@@ -1,0 +1,203 @@
+"""Calibration chosen by what it predicts (docs/calibration.md): leave-one-group-out
+cross-validation over every number the paper prints, a group being one row of
+frog_env/data/published.yaml (T1-T7, V1-V12, V14).
+
+A candidate is a way to calibrate: its targets (docs/model.md §7's seven, by relative
+residuals, or every published number, in tolerance units), its objective (least squares or
+minimax) and its reading (configs/calibration.yaml). For each group the candidate is fitted
+without it and the group is predicted; a group's error is its worst number's distance from
+the paper in tolerance units (1 = the edge of agreement), measured as `frogswim validate`
+measures it. The score is the mean error over the groups; the candidate with the lowest
+ships. `frogswim calibrate --cross-validate --out FILE` runs it once and records it."""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..model import FrogModel
+from . import calibration, solvers, validation
+from .calibration_spec import OBJECTIVES, TARGET_SETS, CalibrationSpec
+from .published import published_rows
+
+
+def groups() -> list[str]:
+    """The comparable rows, each a group of the cross-validation."""
+    return [row.id for row in published_rows() if row.reproducible]
+
+
+class _Columns(solvers.Residuals):
+    """The residuals of some columns of another `Residuals`, sharing its evaluations."""
+
+    def __init__(self, full: solvers.Residuals, keep: np.ndarray):
+        super().__init__(lambda U: full.many(U)[:, keep])
+        self.full, self.keep = full, keep
+
+    def one(self, x):
+        return self.full.one(x)[self.keep]
+
+
+def _held_out(model: FrogModel, fit: calibration.Fit, rows: Sequence[str], draws: int):
+    """group -> its error (worst |z|), each number's z and the fit's parameters, for the
+    groups `rows` at `fit`, as `frogswim validate` measures them."""
+    fitted = validation.fit_model(model, {"overrides": fit.overrides, "parameters": fit.parameters})
+    entries = {r["id"]: r for r in validation.table(fitted, draws=draws)["rows"]}
+    return {
+        g: {
+            "error": entries[g]["error"],
+            "z": {n["observable"]: n["z"] for n in entries[g]["numbers"]},
+            "parameters": fit.parameters,
+        }
+        for g in rows
+    }
+
+
+def _family(
+    model: FrogModel,
+    spec: CalibrationSpec,
+    reading: str,
+    targets: str,
+    objectives: Sequence[str],
+    folds: Sequence[str],
+    starts: int,
+    samples: int,
+    draws: int,
+    tick,
+) -> list[dict[str, Any]]:
+    """Every candidate of one reading and target set: its fold fits and its full fit."""
+    entry = spec.readings[reading]
+    box = spec.bounds(reading)
+    if targets == "paper":
+        rows = [t.row for t in calibration.TARGETS]
+        fn = calibration.residual_function(
+            model, box, calibration.paper_targets(), None, entry.overrides
+        )
+    else:
+        numbers = calibration.comparable_numbers()
+        rows = [n.row for n in numbers]
+        fn = calibration.residual_function(model, box, None, numbers, entry.overrides)
+    rows = np.array(rows)
+    full = solvers.Residuals(fn)
+    sobol = None
+    if "minimax" in objectives:  # one Sobol stage for every fold: each takes its columns
+        sobol = solvers.sobol_worst(full, len(box), samples, seed=0, reduce=False)
+    out = []
+    for objective in objectives:
+        held_out, candidate = {}, {"targets": targets, "objective": objective, "reading": reading}
+        for fold in [*folds, None]:
+            keep = np.flatnonzero(rows != fold)
+            kwargs = dict(
+                reading=reading,
+                overrides=entry.overrides,
+                starts=starts,
+                objective=objective,
+                samples=samples,
+                residuals=_Columns(full, keep),
+                sobol=None
+                if sobol is None
+                else (sobol[0], np.max(np.abs(sobol[1][:, keep]), axis=1)),
+            )
+            if targets == "paper":
+                fit = calibration.fit_parameters(
+                    model, box, calibration.paper_targets([fold]), **kwargs
+                )
+            else:
+                fit = calibration.fit_parameters(
+                    model,
+                    box,
+                    numbers=calibration.comparable_numbers([fold]),
+                    label="all",
+                    **kwargs,
+                )
+            if fold is not None:
+                held_out[fold] = _held_out(model, fit, [fold], draws)[fold]
+            else:
+                errors = _held_out(model, fit, groups(), draws)
+                candidate["fit"] = {
+                    "parameters": fit.parameters,
+                    "overrides": fit.overrides,
+                    "on_bound": fit.on_bound,
+                    "cost": fit.cost,
+                    "worst": fit.worst,
+                    "errors": {g: e["error"] for g, e in errors.items()},
+                    "reproduced": sum(e["error"] <= 1.0 for e in errors.values()),
+                }
+                if targets == "paper":  # a fit to §7's rows predicts every V row
+                    held_out |= {g: e for g, e in errors.items() if g.startswith("V")}
+            tick()
+        candidate["out_of_sample"] = held_out
+        errors = np.array([e["error"] for e in held_out.values()])
+        candidate["score"] = {
+            "mean_error": float(np.mean(errors)),
+            "rms_error": float(np.sqrt(np.mean(errors**2))),
+            "reproduced": int(np.sum(errors <= 1.0)),
+            "groups": len(errors),
+        }
+        out.append(candidate)
+    return out
+
+
+def cross_validate(
+    model: FrogModel,
+    spec: CalibrationSpec,
+    readings: Sequence[str] | None = None,
+    target_sets: Sequence[str] = TARGET_SETS,
+    objectives: Sequence[str] = OBJECTIVES,
+    folds: Sequence[str] | None = None,
+    starts: int = 4,
+    samples: int = 4096,
+    draws: int = 500,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Leave-one-group-out cross-validation of every candidate (targets x objective x
+    reading); `folds`: the groups left out in turn (default: all of them; a §7 fit predicts
+    every V row without leaving it out). Returns the JSON-able record: each candidate's
+    out-of-sample errors, its score, its fit to every group, and the winner."""
+    from tqdm import tqdm
+
+    start = time.perf_counter()
+    readings = list(readings or spec.readings)
+    folds = list(folds or groups())
+    t_folds = [g for g in folds if g.startswith("T")]
+    total = sum(
+        len(objectives) * ((len(t_folds) if t == "paper" else len(folds)) + 1) for t in target_sets
+    ) * len(readings)
+    bar = tqdm(total=total, desc="cross-validation", disable=not progress, unit="fit")
+    candidates = []
+    for reading, targets in itertools.product(readings, target_sets):
+        bar.set_postfix_str(f"{reading}, {targets}")
+        candidates += _family(
+            model,
+            spec,
+            reading,
+            targets,
+            objectives,
+            t_folds if targets == "paper" else folds,
+            starts,
+            samples,
+            draws,
+            bar.update,
+        )
+    bar.close()
+    ranked = sorted(candidates, key=lambda c: (c["score"]["mean_error"], -c["score"]["reproduced"]))
+    best = ranked[0]
+    return {
+        "folds": folds,
+        "starts": starts,
+        "samples": samples,
+        "draws": draws,
+        "box": {r: spec.bounds(r) for r in readings},
+        "candidates": candidates,
+        "winner": {k: best[k] for k in ("targets", "objective", "reading")},
+        "summary": [
+            {k: c[k] for k in ("targets", "objective", "reading")}
+            | c["score"]
+            | {"reproduced_in_sample": c["fit"]["reproduced"]}
+            for c in ranked
+        ],
+        "seconds": time.perf_counter() - start,
+    }

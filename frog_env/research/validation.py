@@ -1,0 +1,172 @@
+"""`frogswim validate`: every number the paper prints beside the model's, with its tolerance
+and a verdict (docs/reproduction.md), under the configuration and under each fit that
+`frogswim calibrate` offers (their record: frog_env/data/calibration_fits.json).
+
+How rows are counted: a row is one id of frog_env/data/published.yaml (T1-T7, V1-V14: 21
+rows); the comparable rows are those marked reproducible (20: all but V13). A number is
+reproduced when its distance from the paper's claim is at most one tolerance unit (15 % of
+the printed value, or 5 points for a percentage; a bound or range counts from its edge), and
+a row when every one of its numbers is."""
+
+from __future__ import annotations
+
+import functools
+import json
+import time
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..model import FrogModel
+from .batch import with_values
+from .predictions import predict
+from .published import PublishedRow, published_rows
+from .sweeps import DRAG_MEANINGS, drag_coefficient_sensitivity
+
+VERDICTS = ("reproduced", "off", "not reproducible")
+
+
+def fits_record_path() -> Path:
+    return Path(str(resources.files("frog_env") / "data" / "calibration_fits.json"))
+
+
+@functools.cache
+def fits_record() -> dict | None:
+    """The shipped record of `frogswim calibrate --cross-validate` (None if absent)."""
+    path = fits_record_path()
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def number_entry(number, value) -> dict[str, Any]:
+    """One number's line: the paper, the model, its distance in tolerance units, a verdict.
+    A per-frog value (frogs.*) is judged by the frog farthest from the claim."""
+    values = np.atleast_1d(np.asarray(value, dtype=float))
+    zs = np.array([number.z(v) for v in values])
+    z = float(zs[np.argmax(np.where(np.isnan(zs), np.inf, np.abs(zs)))])
+    model = float(values[0]) if np.ndim(value) == 0 else values.tolist()
+    error = None
+    if number.claim == "value" and np.ndim(value) == 0:
+        error = (
+            model - number.paper
+            if number.tolerance == "points"
+            else (100.0 * (model - number.paper) / number.paper)
+        )
+    return {
+        "observable": number.observable,
+        "claim": number.claim,
+        "paper": list(number.paper) if number.claim == "range" else number.paper,
+        "paper_text": number.paper_text(),
+        "unit": number.unit,
+        "tolerance": number.tolerance_text(),
+        "words": number.words,
+        "model": model,
+        "error": error,  # points, or % of the printed value
+        "z": z,
+        "verdict": "reproduced" if abs(z) <= 1.0 else "off",
+    }
+
+
+def row_entries(rows: tuple[PublishedRow, ...], values: dict) -> list[dict[str, Any]]:
+    out = []
+    for row in rows:
+        numbers = [number_entry(n, values[n.observable]) for n in row.numbers]
+        if not row.reproducible:
+            verdict = "not reproducible"
+        else:
+            verdict = "reproduced" if all(n["verdict"] == "reproduced" for n in numbers) else "off"
+        out.append(
+            {
+                "id": row.id,
+                "section": row.section,
+                "quantity": row.quantity,
+                "quote": row.quote,
+                "where": row.where,
+                "reason": row.reason,
+                "numbers": numbers,
+                "error": max((abs(n["z"]) for n in numbers), default=None),
+                "verdict": verdict,
+            }
+        )
+    return out
+
+
+def counts(entries: list[dict]) -> dict[str, int]:
+    comparable = [r for r in entries if r["verdict"] != "not reproducible"]
+    numbers = [n for r in comparable for n in r["numbers"]]
+    return {
+        "rows": len(entries),
+        "comparable": len(comparable),
+        "reproduced": sum(r["verdict"] == "reproduced" for r in comparable),
+        "numbers": len(numbers),
+        "numbers_reproduced": sum(n["verdict"] == "reproduced" for n in numbers),
+    }
+
+
+def table(model: FrogModel, draws: int = 500, map_n: int = 33) -> dict[str, Any]:
+    """Every row of published.yaml at `model`: the rows with their numbers and verdicts, and
+    the counts."""
+    entries = row_entries(published_rows(), predict(model, map_n=map_n, draws=draws))
+    return {"rows": entries, "counts": counts(entries)}
+
+
+def drag_meanings(model: FrogModel, draws: int = 500) -> dict[str, Any]:
+    """Row V12: the spread (coefficient of variation, %) of each candidate meaning of the
+    paper's "net drag" over its C_D test, per named stroke."""
+    study = drag_coefficient_sensitivity(model, draws=draws)
+    strokes = [name for name in study if not name.startswith("_")]
+    return {
+        "draws": study["_draws"],
+        "meanings": {
+            meaning: {
+                "description": text,
+                "cv_pct": {s: study[s]["meanings"][meaning]["cv_pct"] for s in strokes},
+            }
+            for meaning, text in DRAG_MEANINGS.items()
+        },
+    }
+
+
+def fit_model(model: FrogModel, entry: dict) -> FrogModel:
+    """`model` under a recorded fit: its reading's overrides, then its parameters."""
+    base = model.with_overrides(entry["overrides"]) if entry["overrides"] else model
+    return with_values(base, list(entry["parameters"]), list(entry["parameters"].values()))
+
+
+def fits_tables(model: FrogModel, record: dict | None, draws: int = 500) -> list[dict]:
+    """The verdict of every row under each recorded fit (frogswim calibrate's), beside
+    the configuration's."""
+    out = []
+    for candidate in (record or {}).get("candidates", []):
+        fitted = table(fit_model(model, candidate["fit"]), draws=draws)
+        out.append(
+            {
+                "targets": candidate["targets"],
+                "objective": candidate["objective"],
+                "reading": candidate["reading"],
+                "parameters": candidate["fit"]["parameters"],
+                "verdicts": {r["id"]: r["verdict"] for r in fitted["rows"]},
+                "errors": {r["id"]: r["error"] for r in fitted["rows"]},
+                "counts": fitted["counts"],
+            }
+        )
+    return out
+
+
+def validate(model: FrogModel, config: str | None = None, draws: int = 500) -> dict[str, Any]:
+    """The whole validation record: the configuration's table, the V12 meanings, and the
+    table under each recorded fit, with the command and its time."""
+    start = time.perf_counter()
+    record = fits_record()
+    out = {
+        "command": "frogswim validate" + (f" --config {config}" if config else ""),
+        "config_file": config,
+        "tolerance": "15 % of the printed value, or 5 points for a percentage",
+        **table(model, draws=draws),
+        "drag_meanings": drag_meanings(model, draws=draws),
+        "fits": fits_tables(model, record, draws=draws),
+        "cross_validation": None if record is None else record.get("summary"),
+    }
+    out["seconds"] = time.perf_counter() - start
+    return out

@@ -1,0 +1,146 @@
+"""Text and Markdown of the validation record (frog_env.research.validation), made from the
+record alone: every row of frog_env/data/published.yaml beside the model, with its
+tolerance and verdict, the row counts, the meanings of V12's "net drag" and each fit's
+verdicts (docs/reproduction.md)."""
+
+from __future__ import annotations
+
+
+def _value(v) -> str:
+    if isinstance(v, list):
+        return f"{min(v):.3g} to {max(v):.3g}"
+    return f"{v:.4g}"
+
+
+def _error(n: dict) -> str:
+    if n["error"] is None:
+        return f"z {n['z']:+.2f}"
+    unit = " pt" if n["tolerance"] == "5 points" else " %"
+    return f"{n['error']:+.1f}{unit}"
+
+
+def counts_sentence(counts: dict) -> str:
+    return (
+        f"{counts['reproduced']} of {counts['comparable']} comparable rows reproduced "
+        f"({counts['numbers_reproduced']} of {counts['numbers']} numbers; "
+        f"{counts['rows'] - counts['comparable']} row not reproducible)"
+    )
+
+
+def validation_text(record: dict) -> str:
+    lines = [
+        f"Every result the paper prints beside the model ({record['command']}); tolerance "
+        f"{record['tolerance']}; z: distance from the paper's claim in tolerance units",
+        f"{'row':<5}{'quantity':<54}{'paper':>14}{'model':>16}{'error':>10}  verdict",
+    ]
+    for row in record["rows"]:
+        if not row["numbers"]:
+            lines.append(f"{row['id']:<5}{row['quantity'][:53]:<54}{'':>40}  {row['verdict']}")
+        for i, n in enumerate(row["numbers"]):
+            label = row["quantity"][:53] if i == 0 else "  " + n["observable"][:51]
+            verdict = row["verdict"] if i == 0 else ""
+            lines.append(
+                f"{row['id'] if i == 0 else '':<5}{label:<54}{n['paper_text']:>14}"
+                f"{_value(n['model']):>16}{_error(n):>10}  {n['verdict']:<10} {verdict}"
+            )
+    lines.append(counts_sentence(record["counts"]) + f"; {record['seconds']:.1f} s")
+    return "\n".join(lines)
+
+
+def table_markdown(record: dict) -> list[str]:
+    """The validation table: one line a number, its row's verdict on its first."""
+    lines = [
+        "| row | quantity | paper | model | error | tolerance | number | row verdict |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for row in record["rows"]:
+        if not row["numbers"]:
+            lines.append(
+                f"| {row['id']} | {row['quantity']} | | | | | | **{row['verdict']}**: "
+                f"{row['reason']} |"
+            )
+        for i, n in enumerate(row["numbers"]):
+            what = row["quantity"] if i == 0 else ""
+            if len(row["numbers"]) > 1:
+                what += ("<br>" if what else "") + f"`{n['observable']}`"
+            verdict = f"**{row['verdict']}**" if i == 0 else ""
+            lines.append(
+                f"| {row['id'] if i == 0 else ''} | {what} | {n['paper_text']} {n['unit']} "
+                f"| {_value(n['model'])} | {_error(n)} | {n['tolerance']} | {n['verdict']} "
+                f"| {verdict} |"
+            )
+    return lines
+
+
+def words_markdown(record: dict) -> list[str]:
+    """How the paper's words became claims, and its quotes."""
+    lines = ["| row | the paper's words | read as |", "| --- | --- | --- |"]
+    for row in record["rows"]:
+        read = "; ".join(n["words"] for n in row["numbers"] if n["words"])
+        if row["quote"]:
+            lines.append(f'| {row["id"]} | "{row["quote"]}" | {read} |')
+    return lines
+
+
+def drag_markdown(meanings: dict) -> list[str]:
+    d = meanings["draws"]
+    strokes = list(next(iter(meanings["meanings"].values()))["cv_pct"])
+    lines = [
+        f"Row V12, the paper's C_D test ({d['n']} draws of the foot's C_D ~ U({d['low']:g}, "
+        f"{d['high']:g}), seed {d['seed']}): the coefficient of variation (%) of each "
+        'candidate meaning of its "net drag", per stroke. The paper says "<2%".',
+        "",
+        "| meaning | " + " | ".join(s.replace("_", " ") for s in strokes) + " |",
+        "| --- |" + " --- |" * len(strokes),
+    ]
+    for entry in meanings["meanings"].values():
+        cells = " | ".join(f"{entry['cv_pct'][s]:.2f}" for s in strokes)
+        lines.append(f"| {entry['description']} | {cells} |")
+    return lines
+
+
+def fits_markdown(record: dict) -> list[str]:
+    """Each recorded fit's verdict on every row, beside the configuration's."""
+    fits = record["fits"]
+    if not fits:
+        return ["No record of `frogswim calibrate --cross-validate` is shipped."]
+    ids = [r["id"] for r in record["rows"]]
+    lines = [
+        "| targets | objective | reading | rows reproduced | " + " | ".join(ids) + " |",
+        "| --- | --- | --- | --- |" + " --- |" * len(ids),
+    ]
+    mark = {"reproduced": "yes", "off": "off", "not reproducible": "n/a"}
+    config = {r["id"]: r["verdict"] for r in record["rows"]}
+    lines.append(
+        f"| the configuration | | | {record['counts']['reproduced']} / "
+        f"{record['counts']['comparable']} | " + " | ".join(mark[config[i]] for i in ids) + " |"
+    )
+    for f in fits:
+        lines.append(
+            f"| {f['targets']} | {f['objective'].replace('_', ' ')} | {f['reading']} "
+            f"| {f['counts']['reproduced']} / {f['counts']['comparable']} | "
+            + " | ".join(mark[f["verdicts"][i]] for i in ids)
+            + " |"
+        )
+    return lines
+
+
+def validation_markdown(record: dict) -> str:
+    lines = [
+        "# Every result the paper prints, beside the model",
+        "",
+        f"Produced by `{record['command']}` in {record['seconds']:.1f} s. Tolerance: "
+        f"{record['tolerance']}; a bound or a range counts from its edge. A row is "
+        "reproduced when every one of its numbers is (docs/reproduction.md).",
+        "",
+        "**" + counts_sentence(record["counts"]) + ".**",
+        "",
+    ]
+    lines += table_markdown(record)
+    lines += ["", "## The paper's words and how they are read", ""]
+    lines += words_markdown(record)
+    lines += ["", '## What the C_D test\'s "net drag" may mean', ""]
+    lines += drag_markdown(record["drag_meanings"])
+    lines += ["", "## Every fit `frogswim calibrate` offers", ""]
+    lines += fits_markdown(record)
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,115 @@
+"""`frogswim validate` (frog_env.research.validation): rows of the table recomputed by code
+independent of the report's, the verdict and counting rules, and the command."""
+
+import json
+
+import numpy as np
+import pytest
+from sklearn.cross_decomposition import PLSRegression
+
+from frog_env.cli import main
+from frog_env.research import predictions, validation
+from frog_env.research.published import published_rows
+
+
+@pytest.fixture(scope="module")
+def record(model):
+    return validation.table(model)
+
+
+def _numbers(record):
+    return {n["observable"]: n for row in record["rows"] for n in row["numbers"]}
+
+
+def test_rows_recomputed_by_scipy(model, record):
+    """T5 and V7 from scipy's DOP853 (`simulate_reference`) instead of the RK4 kernel."""
+    numbers = _numbers(record)
+    s = model.config.stroke
+    rotation = model.simulate_reference(0.0, s.max_rotational_velocity)
+    translation = model.simulate_reference(s.max_translational_velocity, 0.0)
+    both = model.simulate_reference(s.max_translational_velocity, s.max_rotational_velocity)
+    t5 = 100 * (rotation.peak_velocity - rotation.glide_velocity) / rotation.peak_velocity
+    assert numbers["deceleration_pct.pure_rotation"]["model"] == pytest.approx(t5, abs=1e-3)
+    for stroke, ref in (("pure_rotation", rotation), ("pure_translation", translation)):
+        glide = 100 * ref.glide_velocity / both.glide_velocity
+        assert numbers[f"glide_velocity_pct_of_max.{stroke}"]["model"] == pytest.approx(
+            glide, abs=1e-3
+        )
+
+
+@pytest.mark.slow
+def test_rows_recomputed_by_sklearn_and_a_loop_over_models(model, record):
+    """V8 by scikit-learn's PLS on strokes simulated one call apiece, V12 by a plain loop
+    over models with the paper's 500 draws: each equals the table's value."""
+    numbers = _numbers(record)
+    s = model.config.stroke
+    grid = [(t, r) for t in np.linspace(0, 0.8, 33) for r in np.linspace(0, 60, 33)]
+    x = np.array(grid)
+    for output in ("peak_velocity", "glide_velocity"):
+        y = np.array([getattr(model.simulate(t, r, series=False), output) for t, r in grid])
+        z = (x - x.mean(0)) / x.std(0)
+        beta = PLSRegression(n_components=1, scale=False).fit(z, (y - y.mean()) / y.std()).coef_
+        share = 100 * beta.ravel()[1] ** 2 / np.sum(beta**2)
+        assert numbers[f"rotational_share_pct.{output}"]["model"] == pytest.approx(share, abs=1e-9)
+
+    coefficients = np.random.default_rng(0).uniform(1.1, 2.0, 500)
+    impulses = np.array(
+        [
+            [
+                model.with_overrides({"foot": {"drag_coefficient": float(cd)}})
+                .simulate(t * s.max_translational_velocity, r * s.max_rotational_velocity)
+                .impulse_drag
+                for t, r in ((0, 1), (0.5, 0.5), (1, 0), (1, 1))
+            ]
+            for cd in coefficients
+        ]
+    )
+    cv = 100 * impulses.std(axis=0, ddof=1) / impulses.mean(axis=0)
+    v12 = numbers["drag_coefficient_cv_pct.impulse_drag"]
+    assert v12["model"] == pytest.approx(cv.min(), rel=1e-12)
+    assert v12["z"] == pytest.approx((cv.min() - 2.0) / 5.0)
+
+
+def test_verdicts_and_counts_follow_the_tolerance(record):
+    for row in record["rows"]:
+        for n in row["numbers"]:
+            assert (n["verdict"] == "reproduced") == (abs(n["z"]) <= 1.0)
+        if row["numbers"]:
+            assert row["verdict"] == (
+                "reproduced" if all(n["verdict"] == "reproduced" for n in row["numbers"]) else "off"
+            )
+    ids = {row["id"]: row["verdict"] for row in record["rows"]}
+    assert ids["V13"] == "not reproducible"
+    counts = record["counts"]
+    assert counts["rows"] == len(published_rows()) == 21 and counts["comparable"] == 20
+    assert counts["reproduced"] == sum(v == "reproduced" for v in ids.values())
+    assert counts["numbers"] == sum(len(r.numbers) for r in published_rows())
+
+
+def test_a_number_off_by_its_tolerance_is_on_the_edge(model):
+    """Scaling the paper's 1.2 m/s so that the model sits exactly 15 % above it gives z = 1."""
+    value = predictions.predict(model, map_n=9, draws=8)["peak_velocity.both_maximal"]
+    number = next(n for r in published_rows() for n in r.numbers if r.id == "T1")
+    shifted = type(number)(**{**number.__dict__, "paper": value / 1.15})
+    entry = validation.number_entry(shifted, value)
+    assert entry["z"] == pytest.approx(1.0) and entry["error"] == pytest.approx(15.0)
+
+
+def test_max_location_is_exact_for_a_parabola():
+    """A map quadratic along each axis peaks where the parabola through the grid maximum
+    and its neighbours says, between grid points; on an edge the edge is the place."""
+    u = np.linspace(0, 1, 9)
+    z = -((u[:, None] - 0.37) ** 2) - 2 * (u[None, :] - 1.3) ** 2
+    trans, rot = predictions.max_location_pct(z[None])
+    assert trans[0] == pytest.approx(37.0) and rot[0] == 100.0
+
+
+def test_validate_command_writes_the_table(tmp_path, capsys):
+    assert main(["validate", "--json", "--out", str(tmp_path)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    written = json.loads((tmp_path / "validation.json").read_text())
+    assert [r["id"] for r in printed["rows"]] == [r["id"] for r in written["rows"]]
+    text = (tmp_path / "validation.md").read_text()
+    for row in published_rows():
+        assert f"| {row.id} |" in text
+    assert main(["validate", "--out", str(tmp_path / "validation.json")]) == 2
