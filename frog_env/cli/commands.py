@@ -129,6 +129,7 @@ def cmd_sweep(args) -> None:
 
 def cmd_calibrate(args) -> None:
     from ..research import calibration, crossval
+    from ..research.calibration_report import calibration_text, cross_validation_text
     from ..research.calibration_spec import read_spec
 
     _output_file(args.out)
@@ -189,56 +190,6 @@ def _argument_text(args) -> str:
     text += f" --out {args.out}"
     text += f" --spec {args.spec}" if args.spec else ""
     return text + (f" --config {args.config}" if args.config else "")
-
-
-def cross_validation_text(record: dict) -> str:
-    lines = [
-        "Leave-one-group-out cross-validation (docs/calibration.md): mean out-of-sample error",
-        "of each group in tolerance units (1 = the edge of agreement), best first",
-        f"{'targets':<8}{'objective':<15}{'reading':<24}{'mean':>7}{'rms':>7}"
-        f"{'reproduced':>12}{'fitted':>8}",
-    ]
-    for c in record["summary"]:
-        lines.append(
-            f"{c['targets']:<8}{c['objective']:<15}{c['reading']:<24}{c['mean_error']:>7.3f}"
-            f"{c['rms_error']:>7.3f}{c['reproduced']:>8} / {c['groups']:<3}"
-            f"{c['reproduced_in_sample']:>6}"
-        )
-    w = record["winner"]
-    lines.append(f"winner: targets {w['targets']}, {w['objective']}, reading {w['reading']}")
-    return "\n".join(lines)
-
-
-def calibration_text(fits) -> str:
-    from ..research.calibration import TARGETS
-
-    labels = [f"{f.reading}, {f.objective}" for f in fits]
-    width = max(len(label) for label in labels) + 2
-    lines = [
-        "Targets (docs/model.md §7): paper, and the model (error) for each fit "
-        f"(fitted to: {fits[0].targets})"
-    ]
-    lines.append(f"{'':<44}{'paper':>8}" + "".join(f"{label:>{width}}" for label in labels))
-    for t in TARGETS:
-        row = f"{t.row + ' ' + t.name:<44}{t.paper:>8g}"
-        row += "".join(
-            f"{f.model_values[t.name]:>{width - 10}.3f} ({f.errors_pct()[t.name]:+5.1f}%)"
-            for f in fits
-        )
-        lines.append(row)
-    lines.append("")
-    for f in fits:
-        what = "worst residual" if f.targets == "paper" else "worst |z| (tolerance units)"
-        worst = f"{f.worst_pct:.2f} %" if f.targets == "paper" else f"{f.worst:.3f}"
-        lines.append(
-            f"reading {f.reading}, {f.objective}: {what} {worst}, "
-            f"cost 0.5 sum r^2 = {f.cost:.4g} ({f.evaluations} model evaluations)"
-        )
-        for key, value in f.parameters.items():
-            low, high = f.bounds[key]
-            flag = f"  ON {f.on_bound[key].upper()} BOUND" if key in f.on_bound else ""
-            lines.append(f"  {key:<24} {value:.5g}   bounds [{low:g}, {high:g}]{flag}")
-    return "\n".join(lines)
 
 
 def cmd_validate(args) -> None:

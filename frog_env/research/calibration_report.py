@@ -1,7 +1,8 @@
-"""Markdown of the calibration parts of `frogswim reproduce`'s record: the cross-validation
+"""Markdown of the calibration parts of `frogswim reproduce`'s record (the cross-validation
 that chose the shipped fit, both fits to the seven targets and the bound, why the
 half-amplitude stroke stays near 40 %, the paper's two conflicts, the bound of each row
-still off and the kinematic plausibility of the fit. Made from the record alone."""
+still off and the kinematic plausibility of the fit), made from the record alone; and the
+text `frogswim calibrate` prints."""
 
 from __future__ import annotations
 
@@ -220,3 +221,51 @@ def kinematics_markdown(k: dict) -> list[str]:
             f"| {1e3 * s['duration_for_full_extension_s']:.0f} |"
         )
     return lines
+
+
+def cross_validation_text(record: dict) -> str:
+    lines = [
+        "Leave-one-group-out cross-validation (docs/calibration.md): mean out-of-sample error",
+        "of each group in tolerance units (1 = the edge of agreement), best first",
+        f"{'targets':<8}{'objective':<15}{'reading':<24}{'mean':>7}{'rms':>7}"
+        f"{'reproduced':>12}{'fitted':>8}",
+    ]
+    for c in record["summary"]:
+        lines.append(
+            f"{c['targets']:<8}{c['objective']:<15}{c['reading']:<24}{c['mean_error']:>7.3f}"
+            f"{c['rms_error']:>7.3f}{c['reproduced']:>8} / {c['groups']:<3}"
+            f"{c['reproduced_in_sample']:>6}"
+        )
+    w = record["winner"]
+    lines.append(f"winner: targets {w['targets']}, {w['objective']}, reading {w['reading']}")
+    return "\n".join(lines)
+
+
+def calibration_text(fits) -> str:
+    labels = [f"{f.reading}, {f.objective}" for f in fits]
+    width = max(len(label) for label in labels) + 2
+    lines = [
+        "Targets (docs/model.md §7): paper, and the model (error) for each fit "
+        f"(fitted to: {fits[0].targets})"
+    ]
+    lines.append(f"{'':<44}{'paper':>8}" + "".join(f"{label:>{width}}" for label in labels))
+    for t in TARGETS:
+        row = f"{t.row + ' ' + t.name:<44}{t.paper:>8g}"
+        row += "".join(
+            f"{f.model_values[t.name]:>{width - 10}.3f} ({f.errors_pct()[t.name]:+5.1f}%)"
+            for f in fits
+        )
+        lines.append(row)
+    lines.append("")
+    for f in fits:
+        what = "worst residual" if f.targets == "paper" else "worst |z| (tolerance units)"
+        worst = f"{f.worst_pct:.2f} %" if f.targets == "paper" else f"{f.worst:.3f}"
+        lines.append(
+            f"reading {f.reading}, {f.objective}: {what} {worst}, "
+            f"cost 0.5 sum r^2 = {f.cost:.4g} ({f.evaluations} model evaluations)"
+        )
+        for key, value in f.parameters.items():
+            low, high = f.bounds[key]
+            flag = f"  ON {f.on_bound[key].upper()} BOUND" if key in f.on_bound else ""
+            lines.append(f"  {key:<24} {value:.5g}   bounds [{low:g}, {high:g}]{flag}")
+    return "\n".join(lines)
