@@ -151,7 +151,12 @@ def cmd_calibrate(args) -> None:
         return
     if args.cross_validate:
         record = crossval.cross_validate(
-            model, spec, starts=args.starts, samples=args.samples, progress=_progress(args)
+            model,
+            spec,
+            starts=args.starts,
+            samples=args.samples,
+            progress=_progress(args),
+            workers=args.workers,
         )
         record["command"] = "frogswim calibrate --cross-validate" + _argument_text(args)
         io.write_json(args.out, record)

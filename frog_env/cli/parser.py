@@ -94,6 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--samples", type=_at_least(1), default=4096, help="Sobol points of each minimax fit"
     )
+    p.add_argument("--workers", type=_at_least(1), default=1, help="processes of --cross-validate")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", help="write the fits (or the cross-validation) as JSON")
     p.set_defaults(func=commands.cmd_calibrate)

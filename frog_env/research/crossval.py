@@ -141,6 +141,14 @@ def _family(
     return out
 
 
+def _task(arguments) -> list[dict[str, Any]]:
+    """One (reading, target set) of the cross-validation, in a worker process."""
+    model, spec, reading, targets, objectives, folds, starts, samples, draws = arguments
+    return _family(
+        model, spec, reading, targets, objectives, folds, starts, samples, draws, lambda: None
+    )
+
+
 def cross_validate(
     model: FrogModel,
     spec: CalibrationSpec,
@@ -152,37 +160,38 @@ def cross_validate(
     samples: int = 4096,
     draws: int = 500,
     progress: bool = True,
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Leave-one-group-out cross-validation of every candidate (targets x objective x
     reading); `folds`: the groups left out in turn (default: all of them; a §7 fit predicts
-    every V row without leaving it out). Returns the JSON-able record: each candidate's
-    out-of-sample errors, its score, its fit to every group, and the winner."""
+    every V row without leaving it out); `workers`: processes, each taking one reading and
+    target set at a time. Returns the JSON-able record: each candidate's out-of-sample
+    errors, its score, its fit to every group, and the winner."""
     from tqdm import tqdm
 
     start = time.perf_counter()
     readings = list(readings or spec.readings)
     folds = list(folds or groups())
     t_folds = [g for g in folds if g.startswith("T")]
-    total = sum(
-        len(objectives) * ((len(t_folds) if t == "paper" else len(folds)) + 1) for t in target_sets
-    ) * len(readings)
-    bar = tqdm(total=total, desc="cross-validation", disable=not progress, unit="fit")
+    tasks = [
+        (model, spec, r, t, objectives, t_folds if t == "paper" else folds, starts, samples, draws)
+        for r, t in itertools.product(readings, target_sets)
+    ]
     candidates = []
-    for reading, targets in itertools.product(readings, target_sets):
-        bar.set_postfix_str(f"{reading}, {targets}")
-        candidates += _family(
-            model,
-            spec,
-            reading,
-            targets,
-            objectives,
-            t_folds if targets == "paper" else folds,
-            starts,
-            samples,
-            draws,
-            bar.update,
-        )
-    bar.close()
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(workers) as pool:
+            done = tqdm(pool.map(_task, tasks), total=len(tasks), disable=not progress)
+            for result in done:
+                candidates += result
+    else:
+        total = sum(len(objectives) * (len(task[5]) + 1) for task in tasks)
+        bar = tqdm(total=total, desc="cross-validation", disable=not progress, unit="fit")
+        for task in tasks:
+            bar.set_postfix_str(f"{task[2]}, {task[3]}")
+            candidates += _family(*task, bar.update)
+        bar.close()
     ranked = sorted(candidates, key=lambda c: (c["score"]["mean_error"], -c["score"]["reproduced"]))
     best = ranked[0]
     return {
