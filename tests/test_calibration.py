@@ -334,3 +334,12 @@ def test_config_differences_and_parameters_on_bounds(model):
         evaluations=0,
     )
     assert calibration.config_differences(at_high, fit) == {"foot.length": (0.035, 0.036)}
+
+
+def test_undefined_maps_give_undefined_observables(model):
+    """Where the leg cannot reach the stroke, every observable of the work maps is undefined
+    (NaN), not a number computed from NaN: the place of a maximum included."""
+    far = model.with_overrides({"stroke": {"lateral_ratio": 1.0, "duration": 0.08}})
+    names = [n for n in predictions.OBSERVABLES if n.endswith(("efficiency", "com_work"))]
+    values = predictions.predict_batch(far, [], np.zeros((1, 0)), names)
+    assert all(np.isnan(values[n][0]) for n in names)

@@ -157,6 +157,7 @@ def cmd_calibrate(args) -> None:
             samples=args.samples,
             progress=_progress(args),
             workers=args.workers,
+            parts=f"{args.out}.parts",
         )
         record["command"] = "frogswim calibrate --cross-validate" + _argument_text(args)
         io.write_json(args.out, record)

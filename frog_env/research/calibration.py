@@ -16,14 +16,14 @@ from typing import Any
 import numpy as np
 
 from ..model import FrogModel
-from . import published, solvers
+from . import published, solvers, validation
 from .batch import with_values
 from .calibration_spec import OBJECTIVES, TARGET_SETS, CalibrationSpec, read_spec
 from .predictions import predict_batch
 
 # A number the model cannot compute at a parameter vector (the leg out of reach) counts as
 # this many tolerance units off: such vectors lie outside the reading's feasible set.
-INFEASIBLE_Z = 10.0
+INFEASIBLE_Z = validation.UNDEFINED_Z
 # The map of a fit over every number: 9 x 9 holds the named strokes (0, 0.5 and 1 of each
 # maximum) and puts the PLS shares within 0.6 points of the 33 x 33 map's at the fits
 # (docs/calibration.md).

@@ -13,12 +13,15 @@ ships. `frogswim calibrate --cross-validate --out FILE` runs it once and records
 from __future__ import annotations
 
 import itertools
+import json
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..io import write_json
 from ..model import FrogModel
 from . import calibration, solvers, validation
 from .calibration_spec import OBJECTIVES, TARGET_SETS, CalibrationSpec
@@ -141,6 +144,24 @@ def _family(
     return out
 
 
+def _part_path(parts, task) -> Path:
+    return Path(parts) / f"{task[2]}.{task[3]}.json"
+
+
+def _part(parts, task, settings) -> list | None:
+    """A task's kept result, if `parts` holds one made with the same settings."""
+    if parts is None or not _part_path(parts, task).exists():
+        return None
+    kept = json.loads(_part_path(parts, task).read_text())
+    return kept["candidates"] if kept["settings"] == settings else None
+
+
+def _keep(parts, task, settings, result: list) -> list:
+    if parts is not None:
+        write_json(_part_path(parts, task), {"settings": settings, "candidates": result})
+    return result
+
+
 def _task(arguments) -> list[dict[str, Any]]:
     """One (reading, target set) of the cross-validation, in a worker process."""
     model, spec, reading, targets, objectives, folds, starts, samples, draws = arguments
@@ -161,12 +182,15 @@ def cross_validate(
     draws: int = 500,
     progress: bool = True,
     workers: int = 1,
+    parts: str | Path | None = None,
 ) -> dict[str, Any]:
     """Leave-one-group-out cross-validation of every candidate (targets x objective x
     reading); `folds`: the groups left out in turn (default: all of them; a §7 fit predicts
     every V row without leaving it out); `workers`: processes, each taking one reading and
-    target set at a time. Returns the JSON-able record: each candidate's out-of-sample
-    errors, its score, its fit to every group, and the winner."""
+    target set at a time; `parts`: a folder that keeps each reading and target set's result
+    as it is done, and from which a rerun with the same settings takes it. Returns the
+    JSON-able record: each candidate's out-of-sample errors, its score, its fit to every
+    group, and the winner."""
     from tqdm import tqdm
 
     start = time.perf_counter()
@@ -177,21 +201,27 @@ def cross_validate(
         (model, spec, r, t, objectives, t_folds if t == "paper" else folds, starts, samples, draws)
         for r, t in itertools.product(readings, target_sets)
     ]
-    candidates = []
+    settings = {"objectives": list(objectives), "folds": folds, "starts": starts}
+    settings |= {"samples": samples, "draws": draws}
+    done = {i: _part(parts, task, settings) for i, task in enumerate(tasks)}
+    todo = [i for i, result in done.items() if result is None]
     if workers > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(workers) as pool:
-            done = tqdm(pool.map(_task, tasks), total=len(tasks), disable=not progress)
-            for result in done:
-                candidates += result
+            results = pool.map(_task, [tasks[i] for i in todo])
+            for i, result in tqdm(
+                zip(todo, results, strict=True), total=len(todo), disable=not progress
+            ):
+                done[i] = _keep(parts, tasks[i], settings, result)
     else:
-        total = sum(len(objectives) * (len(task[5]) + 1) for task in tasks)
+        total = sum(len(objectives) * (len(tasks[i][5]) + 1) for i in todo)
         bar = tqdm(total=total, desc="cross-validation", disable=not progress, unit="fit")
-        for task in tasks:
-            bar.set_postfix_str(f"{task[2]}, {task[3]}")
-            candidates += _family(*task, bar.update)
+        for i in todo:
+            bar.set_postfix_str(f"{tasks[i][2]}, {tasks[i][3]}")
+            done[i] = _keep(parts, tasks[i], settings, _family(*tasks[i], bar.update))
         bar.close()
+    candidates = [c for i in range(len(tasks)) for c in done[i]]
     ranked = sorted(candidates, key=lambda c: (c["score"]["mean_error"], -c["score"]["reproduced"]))
     best = ranked[0]
     return {

@@ -150,7 +150,8 @@ def max_location_pct(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     rows = np.arange(len(z))
     trans = _refined(z[rows, :, j], i) / (n_t - 1)
     rot = _refined(z[rows, i, :], j) / (n_r - 1)
-    return 100.0 * trans, 100.0 * rot
+    undefined = np.isnan(z).any(axis=(1, 2))
+    return np.where(undefined, np.nan, 100.0 * trans), np.where(undefined, np.nan, 100.0 * rot)
 
 
 # Observables of one named stroke j, from the batch's summaries s (N, strokes); "both" is
@@ -195,9 +196,9 @@ def _from_summaries(s, grid, map_n: int, wanted) -> dict[str, np.ndarray]:
         return out
     on_map = slice(k + f, None)
     moving = slice(k + f + 1, None)  # the map less its first stroke, without foot motion
-    out["positive_then_negative_impulse_pct.map"] = 100.0 * np.mean(
-        (s["impulse_first_half"][:, moving] > 0) & (s["impulse_second_half"][:, moving] < 0),
-        axis=1,
+    first, second = s["impulse_first_half"][:, moving], s["impulse_second_half"][:, moving]
+    out["positive_then_negative_impulse_pct.map"] = np.where(
+        np.isnan(first).any(axis=1), np.nan, 100.0 * np.mean((first > 0) & (second < 0), axis=1)
     )
     x = np.column_stack([grid[0][on_map], grid[1][on_map]])
     for column in MAP_COLUMNS:

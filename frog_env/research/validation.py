@@ -26,6 +26,9 @@ from .published import PublishedRow, published_rows
 from .sweeps import DRAG_MEANINGS, drag_coefficient_sensitivity
 
 VERDICTS = ("reproduced", "off", "not reproducible")
+# How far off a number is that the model cannot compute, in tolerance units (the fits'
+# frog_env.research.calibration.INFEASIBLE_Z).
+UNDEFINED_Z = 10.0
 
 
 def fits_record_path() -> Path:
@@ -41,13 +44,18 @@ def fits_record() -> dict | None:
 
 def number_entry(number, value) -> dict[str, Any]:
     """One number's line: the paper, the model, its distance in tolerance units, a verdict.
-    A per-frog value (frogs.*) is judged by the frog farthest from the claim."""
+    A per-frog value (frogs.*) is judged by the frog farthest from the claim. A value the
+    model cannot compute (its leg cannot reach the stroke's ankle path) is off by
+    `UNDEFINED_Z`, as in the fits."""
     values = np.atleast_1d(np.asarray(value, dtype=float))
+    undefined = bool(np.any(np.isnan(values)))
     zs = np.array([number.z(v) for v in values])
-    z = float(zs[np.argmax(np.where(np.isnan(zs), np.inf, np.abs(zs)))])
+    z = UNDEFINED_Z if undefined else float(zs[np.argmax(np.abs(zs))])
     model = float(values[0]) if np.ndim(value) == 0 else values.tolist()
+    if undefined:
+        model = None
     error = None
-    if number.claim == "value" and np.ndim(value) == 0:
+    if number.claim == "value" and not undefined and np.ndim(value) == 0:
         error = (
             model - number.paper
             if number.tolerance == "points"
@@ -65,6 +73,7 @@ def number_entry(number, value) -> dict[str, Any]:
         "error": error,  # points, or % of the printed value
         "z": z,
         "verdict": "reproduced" if abs(z) <= 1.0 else "off",
+        "undefined": undefined,
     }
 
 

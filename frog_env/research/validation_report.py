@@ -7,12 +7,20 @@ from __future__ import annotations
 
 
 def _value(v) -> str:
+    if v is None:
+        return "undefined"
     if isinstance(v, list):
         return f"{min(v):.3g} to {max(v):.3g}"
     return f"{v:.4g}"
 
 
+def _unit(n: dict) -> str:
+    return "" if n["unit"] == "1" else f" {n['unit']}"
+
+
 def _error(n: dict) -> str:
+    if n["undefined"]:
+        return "leg out of reach"
     if n["error"] is None:
         return f"z {n['z']:+.2f}"
     unit = " pt" if n["tolerance"] == "5 points" else " %"
@@ -65,7 +73,7 @@ def table_markdown(record: dict) -> list[str]:
                 what += ("<br>" if what else "") + f"`{n['observable']}`"
             verdict = f"**{row['verdict']}**" if i == 0 else ""
             lines.append(
-                f"| {row['id'] if i == 0 else ''} | {what} | {n['paper_text']} {n['unit']} "
+                f"| {row['id'] if i == 0 else ''} | {what} | {n['paper_text']}{_unit(n)} "
                 f"| {_value(n['model'])} | {_error(n)} | {n['tolerance']} | {n['verdict']} "
                 f"| {verdict} |"
             )
