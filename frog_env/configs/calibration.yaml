@@ -78,7 +78,7 @@ free_foot_drag_parameters:
     bounds: [1.1, 2.0]
     reason: >-
       the paper's own range; a flat plate broadside to the flow has C_D 1.98 in 2-D flow
-      but 1.17 at aspect ratio 1 (Hoerner 1965, Fluid-Dynamic Drag, ch. 3), and the foot is
+      but 1.17 at aspect ratio 1 (Hoerner 1965, Fluid-Dynamic Drag), and the foot is
       about as wide as it is long (docs/model.md §3.1)
 
 # The readings fitted side by side (config overrides of each; `<reading>_parameters` holds

@@ -18,6 +18,7 @@ MAPS = {  # column -> (title, colour bar: % of the map's maximum, or the value i
     "efficiency": ("Efficiency (COM work / joint work)", True),  # as in the paper's Fig. 8C
     "deceleration_pct": ("Percentage deceleration", False),
 }
+RATIOS = ("deceleration_pct", "efficiency")  # 0 / 0 at the stroke without foot motion
 # Fig. 5's colours: translational red, rotational blue; drag-based blue, added mass red.
 THRUST_PANELS = (
     (
@@ -49,12 +50,12 @@ def performance_map(
 ) -> None:
     """Heat map with contour lines of one quantity z (len(trans), len(rot)) over W_r (x) and
     V_t (y). Peak and glide velocity, the work maps and efficiency are drawn as % of the
-    map's maximum; deceleration as its value, with the stroke without foot motion (V_t =
-    W_r = 0, where it is undefined) masked. `points`: extra strokes to mark, a list of
-    (rot, trans, label, marker)."""
+    map's maximum, deceleration as its value; the ratios (deceleration, efficiency) are
+    masked at the stroke without foot motion (V_t = W_r = 0), where they are 0 / 0.
+    `points`: extra strokes to mark, a list of (rot, trans, label, marker)."""
     title, as_percent = MAPS.get(column, (column.replace("_", " "), False))
     z = np.ma.masked_invalid(np.asarray(z, dtype=float))
-    if column == "deceleration_pct":
+    if column in RATIOS:
         z[0, 0] = np.ma.masked
     unit = "% of the map's maximum" if as_percent else "%"
     if as_percent:
@@ -65,7 +66,7 @@ def performance_map(
     mesh = ax.pcolormesh(rot, trans, z, shading="auto", cmap="viridis")
     contours = ax.contour(rot, trans, z, levels=8, colors="white", linewidths=0.7)
     ax.clabel(contours, fmt="%.0f", fontsize=7)
-    fig.colorbar(mesh, ax=ax, label=f"{title.lower()}, {unit}")
+    fig.colorbar(mesh, ax=ax, label=unit)
     for r, t, label, marker in points or []:
         ax.plot(r, t, marker, ms=8, mec="black", label=label)
     if points:
