@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
-from frog_env.env.single import FrogSwimEnv, FrogSwimVectorEnv
+from frog_env.env import FrogSwimEnv, FrogSwimVectorEnv
 
 REWARDS = ("peak_velocity", "glide_velocity", "efficiency", "distance")
 

@@ -6,6 +6,7 @@ import pytest
 import frog_env
 from frog_env.compile import precompiled
 from frog_env.env import rules
+from frog_env.env.rewards import REWARD_NAMES
 from frog_env.kernel import integrator
 
 # Every entry point built at install: the kernel's and the env's.
@@ -63,7 +64,7 @@ def test_after_stroke_for_every_reward():
     aot_build, jit_build = _builds("after_stroke")
     p_values = tuple(frog_env.load_model().params)
     rng = np.random.default_rng(9)
-    for code in range(len(rules.REWARDS)):
+    for code in range(len(REWARD_NAMES)):
         for strokes_done in (0, 1, 2):
             stroke = tuple(rng.uniform(0.05, 1.0, 6))
             episode = tuple(rng.uniform(0.0, 1.0, 3))
@@ -112,6 +113,7 @@ import copy, pickle
 import numpy as np
 from frog_env.compile import jit
 from frog_env.env import rules
+from frog_env.env.rewards import REWARD_NAMES
 assert isinstance(rules.first_observations, jit.LazyDispatcher)
 speeds = np.array([0.5, 20.0])
 for clone in (copy.deepcopy(rules.first_observations),

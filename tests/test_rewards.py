@@ -2,6 +2,8 @@
 against `model.simulate`, the glide's closed form and the objectives' definitions written
 out by hand (docs/biology.md)."""
 
+import os
+import re
 import warnings
 
 import gymnasium as gym
@@ -10,7 +12,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
-from frog_env.env.single import FrogSwimEnv
+from frog_env.env import FrogSwimEnv
 
 NEW_REWARDS = [
     "cost_peak_velocity",
@@ -171,3 +173,64 @@ def test_bad_reward_arguments(kwargs, message):
 def test_episode_returns_take_a_glide_only_with_the_glide_action():
     with pytest.raises(ValueError, match="glide is set by the action only with glide_action=True"):
         FrogSwimEnv(strokes=2, glide_duration=0.1).episode_returns(0.5, 30.0, 0.0, glide=0.2)
+
+
+ADDED_REWARD = '''
+
+@reward
+def half_peak_velocity(s, terms):
+    """Half the largest body velocity in the stroke, m/s."""
+    return 0.5 * s.peak_velocity
+'''
+STEP_WITH_ADDED_REWARD = """
+import sys, gymnasium as gym, numpy as np, frog_env
+single = gym.make("FrogSwim-v0", reward="half_peak_velocity", strokes=2, glide_duration=0.1)
+single.reset(seed=0)
+_, reward, _, _, info = single.step(np.array([0.5, 0.2, 0.1]))
+vector = gym.make_vec("FrogSwim-v0", num_envs=3, vectorization_mode="vector_entry_point",
+                      reward="half_peak_velocity", strokes=2)
+vector.reset(seed=0)
+_, rewards, _, _, infos = vector.step(np.array([[0.5, 0.2, 0.1]] * 3))
+print(frog_env.__file__, reward, info["peak_velocity"], *rewards, *infos["peak_velocity"])
+"""
+
+
+def test_a_reward_is_one_registered_formula(tmp_path):
+    """Adding a reward is one decorated function in frog_env/env/rewards.py: a copy of the
+    package with only that edit steps the single and the vector env under it (numba off, as
+    plain Python through the same rules, so that the copy needs no compile)."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    copy = tmp_path / "frog_env"
+    shutil.copytree(
+        Path(frog_env.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__")
+    )
+    rewards = copy / "env" / "rewards.py"
+    source = rewards.read_text()
+    marker = "\n\nREWARD_NAMES = tuple(REWARDS)"
+    assert source.count(marker) == 1
+    rewards.write_text(source.replace(marker, ADDED_REWARD + marker))
+    out = subprocess.run(
+        [sys.executable, "-c", STEP_WITH_ADDED_REWARD],
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(tmp_path), "NUMBA_DISABLE_JIT": "1"},
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    assert Path(out[0]).is_relative_to(tmp_path)
+    reward, peak, *rest = map(float, out[1:])
+    assert reward == 0.5 * peak > 0.0
+    np.testing.assert_array_equal(np.array(rest[:3]), 0.5 * np.array(rest[3:]))
+
+
+def test_the_manual_names_every_registered_reward():
+    """FrogSwimEnv's Rewards section lists each reward of the registry, and no other."""
+    from frog_env.env.rewards import REWARDS
+
+    section = FrogSwimEnv.__doc__.split("## Rewards")[1].split("## Starting State")[0]
+    named = set(re.findall(r'`"(\w+)"`', section))
+    assert named == set(REWARDS)

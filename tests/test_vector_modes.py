@@ -9,7 +9,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.wrappers import vector as vector_wrappers
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
-from frog_env.env.single import FrogSwimVectorEnv
+from frog_env.env import FrogSwimVectorEnv
 
 MODES = [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED]
 KWARGS = [

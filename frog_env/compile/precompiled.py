@@ -17,6 +17,8 @@ them to `extension()`; nothing else here imports the numba compiler.
 
 from __future__ import annotations
 
+import typing
+
 from . import jit
 from .sources import sources_digest
 
@@ -32,7 +34,7 @@ def tuple_type(record):
     from numba import types
 
     kinds = {float: types.float64, bool: types.boolean, int: types.int64}
-    return types.Tuple(tuple(kinds[kind] for kind in record.__annotations__.values()))
+    return types.Tuple(tuple(kinds[kind] for kind in typing.get_type_hints(record).values()))
 
 
 def _constant(value: int):

@@ -27,6 +27,7 @@ COMPILED_MODULES = (
     "kernel.outputs",
     "kernel.integrator",
     "objectives",
+    "env.rewards",
     "env.rules",
     "model",
 )

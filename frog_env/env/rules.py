@@ -1,51 +1,93 @@
 """The rules of FrogSwim-v0, each written once: actions to strokes, and after a stroke the
-reward, the observation and the episode's bookkeeping.
+reward (`frog_env.env.rewards`), the observation and the episode's bookkeeping.
 
 The rules are scalar compiled functions (`stroke_of_action`, `after_stroke`, `observe`),
 called per stroke by `FrogSwimEnv` and from the batched compiled loops below
 (`strokes_of_actions`, `after_strokes`, `first_observations`) by `FrogSwimVectorEnv`: the
 shape of Brax's `VmapWrapper`, by hand. Batched shapes: n envs on the first axis (on the
 last for the (4, n) strokes of `FrogModel.simulate_batch`).
+
+What they take and give are the named records below. From Python they travel as plain
+tuples in the records' field order, which numba's dispatcher types several times faster
+than NamedTuples and the ahead-of-time builds return several times faster; compiled code
+names them again (`Task(*task)`), and Python reads results as records
+(`AfterStroke._make(after_stroke(...))`).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
 from ..compile.jit import njit
 from ..model import Parameters, glide
-from ..objectives import cost_weighted_speed, economy, power_limited_speed
+from .rewards import RewardTerms, Step, reward_value
 
-_cost_weighted_speed = njit(cost_weighted_speed)  # the formulas live in frog_env.objectives
-_economy = njit(economy)
-_power_limited_speed = njit(power_limited_speed)
-
-# Rewards (the docstring's Rewards section); a reward's code is its index.
-REWARDS = (
-    "peak_velocity",
-    "glide_velocity",
-    "efficiency",
-    "distance",
-    "target_speed",
-    "cost_peak_velocity",
-    "cost_glide_velocity",
-    "economy",
-    "power_limited_peak_velocity",
-    "distance_per_time",
-    "distance_per_work",
-)
-WORK_REWARDS = (
-    "efficiency",
-    "cost_peak_velocity",
-    "cost_glide_velocity",
-    "economy",
-    "power_limited_peak_velocity",
-    "distance_per_work",
-)  # need the legs' work
 PHASE_RANGE = 0.5  # the action's phase spans [-0.5, 0.5] of the stroke
 SPEED_BOUND = 10.0  # m/s: observation bound, ~8x the fastest published Xenopus stroke
-MAX_GLIDE_BOUND = 10.0  # s: longest `max_glide` (the glide action's scale stays finite)
-POWER_CAP_FRACTION = 0.5  # default power_cap: this fraction of the reference stroke's peak power
+N_OBSERVATIONS = 4
+
+
+class ActionRules(NamedTuple):
+    """How an action maps to a stroke (docstring's Action Space)."""
+
+    max_trans: float  # m/s, V_t,max: action 0 = 1
+    max_rot: float  # rad/s, W_r,max: action 1 = 1
+    fixed_phase: float  # the phase of every stroke; NaN: action 2's
+    max_glide: float  # s, the glide of action 3 = 1; NaN: no glide action
+    glide_duration: float  # s, the glide after each stroke without a glide action
+
+
+class Task(NamedTuple):
+    """The episode's and the reward's settings."""
+
+    strokes: int  # per episode
+    reward: int  # the reward's index in `rewards.REWARDS`
+    target_speed: float
+    cost_weight: float
+    reference_work: float  # J (1.0 where unused)
+    power_cap: float  # W (1.0 where unused)
+    duration: float  # of a stroke, s
+
+
+class StrokeOutcome(NamedTuple):
+    """What `model.simulate` gave of a stroke that the rules read (0 for work fields the
+    reward does not need)."""
+
+    peak_velocity: float
+    glide_velocity: float
+    distance: float
+    efficiency: float
+    joint_work: float
+    peak_joint_power: float
+
+
+class Episode(NamedTuple):
+    """The episode's totals so far."""
+
+    distance: float  # m, strokes and glides
+    time: float  # s, strokes and glides
+    joint_work: float  # J
+
+
+class AfterStroke(NamedTuple):
+    """The episode after a stroke: `after_stroke`'s result."""
+
+    strokes_done: int
+    terminated: bool
+    end_speed: float  # handed on to the next stroke, after the glide
+    glide_distance: float
+    glide_time: float  # 0 after the episode's last stroke
+    reward: float
+    swum: float  # the stroke's distance and its glide's (info's reward_distance)
+    target_error: float  # -|end_speed - target_speed| (info's reward_target_speed)
+    episode_distance: float  # the episode's totals after the stroke
+    episode_time: float
+    episode_joint_work: float
+
+
+N_AFTER_FLOATS = len(AfterStroke._fields) - 2  # all but strokes_done and terminated
 
 
 def stroke_to_action(trans, rot, phase, max_trans: float, max_rot: float) -> np.ndarray:
@@ -76,21 +118,21 @@ def checked_actions(actions, shape: tuple) -> np.ndarray:
 
 @njit
 def stroke_of_action(a0, a1, a2, a3, rules):
-    """One action's (trans m/s, rot rad/s, phase, glide s) and whether it was clipped.
-    `rules` is (max_trans, max_rot, fixed_phase, max_glide, glide_duration). Each component
-    is clipped to [-1, 1] and mapped linearly: trans to [0, max_trans], rot to [0, max_rot],
-    phase to [-PHASE_RANGE, PHASE_RANGE] (or `fixed_phase`, unless NaN), and a3 to a glide of
-    [0, max_glide] s (if max_glide is NaN, a3 is ignored and the glide is glide_duration)."""
-    max_trans, max_rot, fixed_phase, max_glide, glide_duration = rules
+    """One action's (trans m/s, rot rad/s, phase, glide s) and whether it was clipped, by
+    the `ActionRules` `rules`: each component is clipped to [-1, 1] and mapped linearly,
+    trans to [0, max_trans], rot to [0, max_rot], phase to [-PHASE_RANGE, PHASE_RANGE] (or
+    `fixed_phase`, unless NaN), and a3 to a glide of [0, max_glide] s (if max_glide is NaN,
+    a3 is ignored and the glide is glide_duration)."""
+    r = ActionRules(*rules)
     c0, c1, c2 = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0), min(max(a2, -1.0), 1.0)
     clipped = c0 != a0 or c1 != a1 or c2 != a2
-    glide_time = glide_duration
-    if not np.isnan(max_glide):
+    glide_time = r.glide_duration
+    if not np.isnan(r.max_glide):
         c3 = min(max(a3, -1.0), 1.0)
         clipped = clipped or c3 != a3
-        glide_time = (c3 + 1.0) / 2.0 * max_glide
-    phase = c2 * PHASE_RANGE if np.isnan(fixed_phase) else fixed_phase
-    return (c0 + 1.0) / 2.0 * max_trans, (c1 + 1.0) / 2.0 * max_rot, phase, glide_time, clipped
+        glide_time = (c3 + 1.0) / 2.0 * r.max_glide
+    phase = c2 * PHASE_RANGE if np.isnan(r.fixed_phase) else r.fixed_phase
+    return (c0 + 1.0) / 2.0 * r.max_trans, (c1 + 1.0) / 2.0 * r.max_rot, phase, glide_time, clipped
 
 
 @njit
@@ -103,64 +145,38 @@ def observe(speed, strokes_left, peak_velocity, glide_velocity, out, row):
     out[row, 3] = min(max(glide_velocity, -SPEED_BOUND), SPEED_BOUND)
 
 
-@njit
-def running_ratio_gain(numerator, denominator, added_numerator, added_denominator, per_work):
-    """The change of an episode's running ratio (distance per time, or per joint work when
-    `per_work`, as `economy`) when a stroke adds to both totals: the steps' gains sum to
-    the ratio of the episode's totals."""
-    if per_work:
-        before = _economy(numerator, denominator)
-        return _economy(numerator + added_numerator, denominator + added_denominator) - before
-    before = numerator / denominator if denominator > 0.0 else 0.0
-    return (numerator + added_numerator) / (denominator + added_denominator) - before
-
-
 @njit(inline="always")  # into the batched loop: the call costs as much as the rule
 def after_stroke(strokes_done, glide_time, stroke, episode, task, p_values, obs, row):
-    """The episode after a stroke: (strokes done, terminated, speed handed on, glide
-    distance, glide time, reward, distance reward, target-speed reward, and the episode's
-    distance, time and joint work so far), and the observation into row `row` of `obs`.
-
-    `stroke` is the stroke's (peak_velocity, glide_velocity, distance, efficiency,
-    joint_work, peak_joint_power) (the last three 0 without work); `episode` the episode's
-    (distance, time, joint work) before it; `task` is (strokes, reward code = index in
-    REWARDS, target_speed, cost_weight, reference_work, power_cap, stroke duration). A glide
-    of `glide_time` s (`frog_env.model.glide`) follows every stroke but the episode's last.
-    The model's parameters come as a plain tuple, which numba dispatches fast."""
-    peak, glide_velocity, distance, efficiency, joint_work, peak_power = stroke
-    strokes, code, target_speed, cost_weight, ref_work, power_cap, duration = task
+    """The `AfterStroke` of a stroke (the fields of the record, as a plain tuple), and the
+    observation into row `row` of `obs`. `stroke` is a `StrokeOutcome`, `episode` the
+    `Episode` before it, `task` the `Task`, `p_values` the model's `Parameters`. A glide of
+    `glide_time` s (`frog_env.model.glide`) follows every stroke but the episode's last."""
+    s, e, t = StrokeOutcome(*stroke), Episode(*episode), Task(*task)
     done = strokes_done + 1
-    terminated = done >= strokes
-    speed, glide_distance = glide_velocity, 0.0
+    terminated = done >= t.strokes
+    speed, glide_distance = s.glide_velocity, 0.0
     if terminated:
         glide_time = 0.0
     elif glide_time > 0.0:
-        speed, glide_distance = glide(glide_velocity, glide_time, Parameters(*p_values))
-    swum = distance + glide_distance
-    target = -abs(speed - target_speed)
-    if code == 0:
-        reward = peak
-    elif code == 1:
-        reward = glide_velocity
-    elif code == 2:
-        reward = efficiency
-    elif code == 3:
-        reward = swum
-    elif code == 4:
-        reward = target
-    elif code == 5:
-        reward = _cost_weighted_speed(peak, joint_work, cost_weight, ref_work)
-    elif code == 6:
-        reward = _cost_weighted_speed(glide_velocity, joint_work, cost_weight, ref_work)
-    elif code == 7:
-        reward = _economy(swum, joint_work)
-    elif code == 8:
-        reward = _power_limited_speed(peak, peak_power, power_cap)
-    elif code == 9:
-        reward = running_ratio_gain(episode[0], episode[1], swum, duration + glide_time, False)
-    else:
-        reward = running_ratio_gain(episode[0], episode[2], swum, joint_work, True)
-    observe(speed, (strokes - done) / strokes, peak, glide_velocity, obs, row)
+        speed, glide_distance = glide(s.glide_velocity, glide_time, Parameters(*p_values))
+    swum = s.distance + glide_distance
+    time = t.duration + glide_time
+    step = Step(
+        s.peak_velocity,
+        s.glide_velocity,
+        s.efficiency,
+        s.joint_work,
+        s.peak_joint_power,
+        swum,
+        speed,
+        time,
+        e.distance,
+        e.time,
+        e.joint_work,
+    )
+    terms = RewardTerms(t.target_speed, t.cost_weight, t.reference_work, t.power_cap)
+    reward = reward_value(t.reward, step, terms)
+    observe(speed, (t.strokes - done) / t.strokes, s.peak_velocity, s.glide_velocity, obs, row)
     return (
         done,
         terminated,
@@ -169,10 +185,10 @@ def after_stroke(strokes_done, glide_time, stroke, episode, task, p_values, obs,
         glide_time,
         reward,
         swum,
-        target,
-        episode[0] + swum,
-        episode[1] + duration + glide_time,
-        episode[2] + joint_work,
+        -abs(speed - t.target_speed),
+        e.distance + swum,
+        e.time + time,
+        e.joint_work + s.joint_work,
     )
 
 
@@ -198,64 +214,46 @@ def strokes_of_actions(actions, speed, rules):
 
 
 @njit
-def after_strokes(
-    strokes_done,
-    glides,
-    peak_velocity,
-    glide_velocity,
-    distance,
-    efficiency,
-    joint_work,
-    peak_joint_power,
-    episode,
-    task,
-    p_values,
-):
-    """`after_stroke` over n envs: its results as arrays (n,), the episode totals as (3, n)
-    (`episode` likewise before), observations (n, 4)."""
-    n = glide_velocity.shape[0]
+def after_strokes(strokes_done, glides, outcomes, episodes, task, p_values):
+    """`after_stroke` over n envs: `outcomes` (6, n) and `episodes` (3, n) hold the rows of
+    `StrokeOutcome` and `Episode`. Returns the `AfterStroke` fields as arrays (n,), in its
+    order, and the observations (n, 4)."""
+    n = glides.shape[0]
     done, terminated = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
-    speed, glide_distance, glide_time, rewards = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    swum, target, totals = np.empty(n), np.empty(n), np.empty((3, n))
-    obs = np.empty((n, 4), dtype=np.float32)
+    floats = np.empty((N_AFTER_FLOATS, n))  # AfterStroke's float fields, in its order
+    obs = np.empty((n, N_OBSERVATIONS), dtype=np.float32)
     for i in range(n):
-        stroke = (
-            peak_velocity[i],
-            glide_velocity[i],
-            distance[i],
-            efficiency[i],
-            joint_work[i],
-            peak_joint_power[i],
+        a = AfterStroke(
+            *after_stroke(
+                strokes_done[i],
+                glides[i],
+                (
+                    outcomes[0, i],
+                    outcomes[1, i],
+                    outcomes[2, i],
+                    outcomes[3, i],
+                    outcomes[4, i],
+                    outcomes[5, i],
+                ),
+                (episodes[0, i], episodes[1, i], episodes[2, i]),
+                task,
+                p_values,
+                obs,
+                i,
+            )
         )
-        (
-            done[i],
-            terminated[i],
-            speed[i],
-            glide_distance[i],
-            glide_time[i],
-            rewards[i],
-            swum[i],
-            target[i],
-            totals[0, i],
-            totals[1, i],
-            totals[2, i],
-        ) = after_stroke(
-            strokes_done[i],
-            glides[i],
-            stroke,
-            (episode[0, i], episode[1, i], episode[2, i]),
-            task,
-            p_values,
-            obs,
-            i,
-        )
-    return done, terminated, speed, glide_distance, glide_time, rewards, swum, target, totals, obs
+        done[i], terminated[i] = a.strokes_done, a.terminated
+        floats[0, i], floats[1, i], floats[2, i] = a.end_speed, a.glide_distance, a.glide_time
+        floats[3, i], floats[4, i], floats[5, i] = a.reward, a.swum, a.target_error
+        floats[6, i], floats[7, i] = a.episode_distance, a.episode_time
+        floats[8, i] = a.episode_joint_work
+    return done, terminated, floats, obs
 
 
 @njit
 def first_observations(speed):
     """`observe` of new episodes (n,): start speeds, all strokes to come."""
-    obs = np.empty((speed.shape[0], 4), dtype=np.float32)
+    obs = np.empty((speed.shape[0], N_OBSERVATIONS), dtype=np.float32)
     for i in range(speed.shape[0]):
         observe(speed[i], 1.0, 0.0, 0.0, obs, i)
     return obs
@@ -268,22 +266,21 @@ def ahead_of_time() -> dict:
 
     from ..compile.precompiled import tuple_type
 
-    f8, b1, i8 = types.float64, types.boolean, types.int64
     observations = types.Array(types.float32, 2, "C")
-    task = types.Tuple((i8, i8, f8, f8, f8, f8, f8))
+    i8, f8 = types.int64, types.float64
     return {
         "stroke_of_action": (
             stroke_of_action,
-            types.Tuple((f8, f8, f8, f8, b1))(f8, f8, f8, f8, types.UniTuple(f8, 5)),
+            types.Tuple((f8, f8, f8, f8, types.boolean))(f8, f8, f8, f8, tuple_type(ActionRules)),
         ),
         "after_stroke": (
             after_stroke,
-            types.Tuple((i8, b1) + (f8,) * 9)(
+            tuple_type(AfterStroke)(
                 i8,
                 f8,
-                types.UniTuple(f8, 6),
-                types.UniTuple(f8, 3),
-                task,
+                tuple_type(StrokeOutcome),
+                tuple_type(Episode),
+                tuple_type(Task),
                 tuple_type(Parameters),
                 observations,
                 i8,

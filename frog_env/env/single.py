@@ -1,9 +1,8 @@
 """`FrogSwim-v0`: choose the power strokes of a swimming *Xenopus laevis*.
 
-The physics is `frog_env.model` (docs/model.md); the task's rules are `frog_env.env.rules`,
-its arguments `frog_env.env.task`. This module holds the single env, `FrogSwimEnv`, and
-names the vector env `FrogSwimVectorEnv` (`frog_env.env.vector`), the registered
-vector entry point.
+The physics is `frog_env.model` (docs/model.md); the task's rules are `frog_env.env.rules`
+and its rewards `frog_env.env.rewards`, its options `frog_env.env.options`. This module holds
+the single env, `FrogSwimEnv`; `frog_env.env.vector` the vector env.
 """
 
 from __future__ import annotations
@@ -16,19 +15,16 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from ..compile import precompiled
-from ..config import Config
-from ..model import FrogModel
 from . import rules
-from .rules import checked_actions
-from .task import FrogSwimTask
-from .vector import FrogSwimVectorEnv
+from .rules import N_OBSERVATIONS, AfterStroke, checked_actions
+from .task import FrogSwimTask, stroke_info
 
 # The rules a step calls from Python, ahead-of-time builds where they can be used.
 after_stroke = precompiled.entry("after_stroke", rules.after_stroke)
 first_observations = precompiled.entry("first_observations", rules.first_observations)
 stroke_of_action = precompiled.entry("stroke_of_action", rules.stroke_of_action)
 
-__all__ = ["FrogSwimEnv", "FrogSwimVectorEnv"]
+__all__ = ["FrogSwimEnv"]
 
 
 class FrogSwimEnv(FrogSwimTask, gym.Env):
@@ -136,7 +132,9 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     None (an episode is `strokes` steps long).
 
     ## Arguments
-    `gym.make("FrogSwim-v0", ...)` (or `"frog_env:FrogSwim-v0"`, which imports the package):
+    `gym.make("FrogSwim-v0", ...)` (or `"frog_env:FrogSwim-v0"`, which imports the package);
+    each is checked once, with a one-line error naming it (`frog_env.env.options.EnvOptions`,
+    also `env.unwrapped.options`):
 
     | Parameter        | Type            | Default           | Description                       |
     |------------------|-----------------|-------------------|-----------------------------------|
@@ -164,111 +162,55 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(
-        self,
-        reward: str = "peak_velocity",
-        strokes: int = 1,
-        glide_duration: float = 0.0,
-        config: str | dict | Config | FrogModel | None = None,
-        start_speed: float | tuple[float, float] = 0.0,
-        render_mode: str | None = None,
-        fixed_phase: float | None = None,
-        target_speed: float = 0.5,
-        cost_weight: float = 1.0,
-        power_cap: float | None = None,
-        glide_action: bool = False,
-        max_glide: float = 0.5,
-    ):
-        self._setup(
-            reward,
-            strokes,
-            glide_duration,
-            config,
-            start_speed,
-            render_mode,
-            fixed_phase,
-            target_speed,
-            cost_weight,
-            power_cap,
-            glide_action,
-            max_glide,
-        )
+    def __init__(self, render_mode: str | None = None, **options: Any):
+        self._setup(options, render_mode)
         self.action_space = self._single_action_space
         self.observation_space = self._single_observation_space
         self._speed, self._strokes_done, self._last_stroke = 0.0, 0, None
-        self._episode = (0.0, 0.0, 0.0)  # distance, time, joint work so far
+        self._episode = (0.0, 0.0, 0.0)  # an `rules.Episode`: distance, time, joint work
         self._renderer = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        low, high = self._start_speed
+        low, high = self._options.start_speed
         self._speed = float(self.np_random.uniform(low, high)) if high > low else low
         self._strokes_done, self._last_stroke, self._episode = 0, None, (0.0, 0.0, 0.0)
         return first_observations(np.array([self._speed]))[0], {"v0": self._speed}
 
     def step(self, action):
-        if self._strokes_done >= self._strokes:
+        if self._strokes_done >= self._options.strokes:
             raise ResetNeeded(
-                f"the episode ended after its {self._strokes} stroke(s); call reset() before step()"
+                f"the episode ended after its {self._options.strokes} stroke(s); "
+                "call reset() before step()"
             )
         values = checked_actions(action, (self._action_size,)).tolist()
         if not all(math.isfinite(x) for x in values):
             raise ValueError(f"action must be finite (got {values})")
-        a3 = float(values[3]) if self._glide_action else 0.0
+        a3 = float(values[3]) if self._action_size == 4 else 0.0
         trans, rot, phase, glide_time, clipped = stroke_of_action(
             float(values[0]), float(values[1]), float(values[2]), a3, self._rules
         )
         info = self._model.simulate(
             trans, rot, phase, self._speed, series=False, work=self._with_work
         ).summary()
-        work = self._with_work
-        stroke = (
-            info["peak_velocity"],
-            info["glide_velocity"],
-            info["distance"],
-            info["efficiency"] if work else 0.0,
-            info["joint_work"] if work else 0.0,
-            info["peak_joint_power"] if self._power_cap is not None else 0.0,
+        obs = np.empty((1, N_OBSERVATIONS), dtype=np.float32)
+        after = AfterStroke._make(
+            after_stroke(
+                self._strokes_done,
+                glide_time,
+                self.outcome(info),
+                self._episode,
+                self._task,
+                self._p_values,
+                obs,
+                0,
+            )
         )
-        obs = np.empty((1, 4), dtype=np.float32)
-        (
-            self._strokes_done,
-            terminated,
-            speed,
-            glide_distance,
-            glide_time,
-            reward,
-            swum,
-            target,
-            *totals,
-        ) = after_stroke(
-            self._strokes_done,
-            glide_time,
-            stroke,
-            self._episode,
-            self._task,
-            self._p_values,
-            obs,
-            0,
-        )
-        self._episode = tuple(totals)
-        info.update(
-            glide_duration=glide_time,
-            glide_end_speed=speed,
-            glide_distance=glide_distance,
-            action_clipped=clipped,
-            reward_peak_velocity=info["peak_velocity"],
-            reward_glide_velocity=info["glide_velocity"],
-            reward_distance=swum,
-            reward_target_speed=target,
-            episode_distance=self._episode[0],
-            episode_time=self._episode[1],
-        )
-        if work:
-            info["episode_joint_work"] = self._episode[2]
+        self._strokes_done, self._speed = after.strokes_done, after.end_speed
+        self._episode = (after.episode_distance, after.episode_time, after.episode_joint_work)
         self._last_stroke = (trans, rot, phase)
-        self._speed = speed
-        return obs[0], reward, terminated, False, info
+        info = stroke_info(info, after, clipped, self._with_work)
+        return obs[0], after.reward, after.terminated, False, info
 
     def render(self):
         frames = self._frames([self._last_stroke or (0.0, 0.0, 0.0)])

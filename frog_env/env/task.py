@@ -1,47 +1,29 @@
-"""What the single and the vector FrogSwim-v0 env share: their arguments, checked once, the
-spaces, the action and stroke conversions and scripted episode returns (`FrogSwimTask`)."""
+"""What the single and the vector FrogSwim-v0 env share (`FrogSwimTask`): their options,
+checked once (`EnvOptions`), the spaces, the conversions between actions and strokes, the
+bookkeeping after strokes, the post-stroke `info`, and scripted episode returns."""
 
 from __future__ import annotations
-
-import math
-import numbers
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from ..model import FrogModel, load_model
-from ..objectives import check_parameter, reference_stroke
-from ..objectives import reference_work as objectives_reference_work
+from ..objectives import reference_stroke, reference_work
+from .options import EnvOptions
+from .rewards import REWARD_NAMES, REWARDS
 from .rules import (
-    MAX_GLIDE_BOUND,
-    PHASE_RANGE,
-    POWER_CAP_FRACTION,
-    REWARDS,
     SPEED_BOUND,
-    WORK_REWARDS,
+    ActionRules,
+    AfterStroke,
+    StrokeOutcome,
+    Task,
     after_strokes,
     stroke_to_action,
     strokes_of_actions,
 )
 
-
-def speed_range(start_speed) -> tuple[float, float]:
-    """`start_speed` (a speed or a (low, high) range, m/s) as (low, high), validated."""
-    values = [start_speed] * 2 if np.ndim(start_speed) == 0 else list(start_speed)
-    if not (
-        len(values) == 2
-        and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in values)
-        and all(math.isfinite(x) for x in values)
-        and 0 <= values[0] <= values[1] <= SPEED_BOUND
-    ):
-        raise ValueError(
-            f"start_speed must be a speed in [0, {SPEED_BOUND:g}] m/s or a range "
-            f"(low, high) with 0 <= low <= high <= {SPEED_BOUND:g} "
-            f"(got {start_speed!r})"
-        )
-    return float(values[0]), float(values[1])
-
+POWER_CAP_FRACTION = 0.5  # default power_cap: this fraction of the reference stroke's peak power
 
 _STRONGEST_STROKES_CHECKED: set[tuple] = set()
 
@@ -55,7 +37,7 @@ def check_strongest_strokes(
     case = (type(model), model.config, fixed_phase, start_speed, work)
     if case in _STRONGEST_STROKES_CHECKED:
         return
-    phases = [-PHASE_RANGE, PHASE_RANGE] if fixed_phase is None else [fixed_phase]
+    phases = [-0.5, 0.5] if fixed_phase is None else [fixed_phase]
     stroke = model.config.stroke
     try:
         model.simulate(
@@ -71,123 +53,81 @@ def check_strongest_strokes(
     _STRONGEST_STROKES_CHECKED.add(case)
 
 
-class FrogSwimTask:
-    """What the single and the vector env share: arguments, spaces, stroke -> reward."""
+def stroke_info(info: dict, after: AfterStroke, clipped, with_work: bool) -> dict:
+    """`info` (the stroke's summaries, floats or arrays over envs) with what every step adds
+    (the manual's Rewards section): the glide, the clipping, the reward terms and the
+    episode's totals."""
+    info.update(
+        glide_duration=after.glide_time,
+        glide_end_speed=after.end_speed,
+        glide_distance=after.glide_distance,
+        action_clipped=clipped,
+        reward_peak_velocity=info["peak_velocity"],
+        reward_glide_velocity=info["glide_velocity"],
+        reward_distance=after.swum,
+        reward_target_speed=after.target_error,
+        episode_distance=after.episode_distance,
+        episode_time=after.episode_time,
+    )
+    if with_work:
+        info["episode_joint_work"] = after.episode_joint_work
+    return info
 
-    def _setup(
-        self,
-        reward,
-        strokes,
-        glide_duration,
-        config,
-        start_speed,
-        render_mode,
-        fixed_phase,
-        target_speed,
-        cost_weight,
-        power_cap,
-        glide_action,
-        max_glide,
-    ):
-        if reward not in REWARDS:
-            raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {reward!r})")
-        if isinstance(strokes, bool) or not isinstance(strokes, (int, np.integer)) or strokes < 1:
-            raise ValueError(f"strokes must be an integer >= 1 (got {strokes!r})")
-        if not (
-            isinstance(glide_duration, (int, float))
-            and math.isfinite(glide_duration)
-            and glide_duration >= 0
-        ):
-            raise ValueError(
-                f"glide_duration must be a finite number >= 0 s (got {glide_duration!r})"
-            )
-        low, high = speed_range(start_speed)
-        if fixed_phase is not None and not (
-            isinstance(fixed_phase, (int, float)) and abs(fixed_phase) <= PHASE_RANGE
-        ):
-            raise ValueError(
-                f"fixed_phase must be None or a number in [-{PHASE_RANGE}, {PHASE_RANGE}] "
-                f"(got {fixed_phase!r})"
-            )
-        if not (
-            isinstance(target_speed, (int, float))
-            and math.isfinite(target_speed)
-            and 0 <= target_speed <= SPEED_BOUND
-        ):
-            raise ValueError(
-                f"target_speed must be a speed in [0, {SPEED_BOUND:g}] m/s (got {target_speed!r})"
-            )
-        if not isinstance(glide_action, (bool, np.bool_)):
-            raise ValueError(f"glide_action must be True or False (got {glide_action!r})")
-        if not (
-            isinstance(max_glide, (int, float))
-            and not isinstance(max_glide, bool)
-            and 0 < max_glide <= MAX_GLIDE_BOUND
-        ):
-            raise ValueError(
-                f"max_glide must be a duration in (0, {MAX_GLIDE_BOUND:g}] s (got {max_glide!r})"
-            )
-        if glide_action and glide_duration != 0:
-            raise ValueError(
-                f"glide_duration must be 0 with glide_action=True, whose action "
-                f"sets each glide (got {glide_duration!r})"
-            )
-        cost_weight = check_parameter("cost_weight", cost_weight)
-        if power_cap is not None:
-            power_cap = check_parameter("power_cap", power_cap, positive=True)
+
+class FrogSwimTask:
+    """What the single and the vector env share: options, spaces, strokes -> rewards."""
+
+    def _setup(self, options: dict, render_mode) -> None:
+        o = self._options = EnvOptions.of(options)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None "
                 f"(got {render_mode!r})"
             )
-        self._reward = reward
-        self._strokes = int(strokes)
-        self._glide_duration = float(glide_duration)
-        self._start_speed = (float(low), float(high))
-        self._fixed_phase = None if fixed_phase is None else float(fixed_phase)
-        self._target_speed = float(target_speed)
-        self._cost_weight = cost_weight
-        self._glide_action = bool(glide_action)
-        self._max_glide = float(max_glide)
-        self._model = config if isinstance(config, FrogModel) else load_model(config)
-        self._with_work = reward in WORK_REWARDS
+        self.render_mode = render_mode
+        self._model = o.config if isinstance(o.config, FrogModel) else load_model(o.config)
+        self._with_work = REWARDS[o.reward].work
         stroke = self._model.config.stroke
-        self._max_trans, self._max_rot = (
-            stroke.max_translational_velocity,
-            stroke.max_rotational_velocity,
-        )
-        check_strongest_strokes(self._model, self._fixed_phase, high, self._with_work)
-        needs_cap = reward == "power_limited_peak_velocity" and power_cap is None
+        check_strongest_strokes(self._model, o.fixed_phase, o.start_speed[1], self._with_work)
+        needs_cap = o.reward == "power_limited_peak_velocity" and o.power_cap is None
         reference = (
-            reference_stroke(self._model) if reward.startswith("cost_") or needs_cap else None
+            reference_stroke(self._model) if o.reward.startswith("cost_") or needs_cap else None
         )
-        self._reference_work = (
-            objectives_reference_work(self._model, reference)
-            if reward.startswith("cost_")
-            else None
-        )
+        work_unit = reference_work(self._model, reference) if o.reward.startswith("cost_") else 1.0
+        power_cap = o.power_cap
         if needs_cap:
             power_cap = POWER_CAP_FRACTION * float(reference.peak_joint_power)
-        self._power_cap = power_cap if reward == "power_limited_peak_velocity" else None
-        self._task = (
-            self._strokes,
-            REWARDS.index(reward),
-            self._target_speed,
-            cost_weight,
-            self._reference_work or 1.0,
-            power_cap or 1.0,  # 1.0: unused
-            float(stroke.duration),
+        self._power_cap = power_cap if o.reward == "power_limited_peak_velocity" else None
+        self._task = tuple(  # plain tuples: numba types them fast (frog_env.env.rules)
+            Task(
+                strokes=o.strokes,
+                reward=REWARD_NAMES.index(o.reward),
+                target_speed=o.target_speed,
+                cost_weight=o.cost_weight,
+                reference_work=work_unit,
+                power_cap=self._power_cap or 1.0,
+                duration=float(stroke.duration),
+            )
         )
-        self._p_values = tuple(self._model.params)  # numba types a plain tuple fast
-        self._rules = (
-            float(self._max_trans),
-            float(self._max_rot),
-            np.nan if fixed_phase is None else self._fixed_phase,  # NaN: the action's
-            self._max_glide if glide_action else np.nan,
-            self._glide_duration,
+        self._rules = tuple(
+            ActionRules(
+                max_trans=float(stroke.max_translational_velocity),
+                max_rot=float(stroke.max_rotational_velocity),
+                fixed_phase=np.nan if o.fixed_phase is None else o.fixed_phase,
+                max_glide=o.max_glide if o.glide_action else np.nan,
+                glide_duration=o.glide_duration,
+            )
         )
-        self.render_mode = render_mode
-        self._action_size = 4 if glide_action else 3
+        self._p_values = tuple(self._model.params)
+        # The summary each StrokeOutcome field is read from; None: 0, unread by the reward.
+        self._outcome_fields = tuple(
+            None
+            if (name in ("efficiency", "joint_work") and not self._with_work)
+            or (name == "peak_joint_power" and self._power_cap is None)
+            else name
+            for name in StrokeOutcome._fields
+        )
+        self._action_size = 4 if o.glide_action else 3
         self._single_action_space = spaces.Box(-1.0, 1.0, (self._action_size,), np.float32)
         bound = SPEED_BOUND
         self._single_observation_space = spaces.Box(
@@ -201,60 +141,71 @@ class FrogSwimTask:
         return self._model
 
     @property
+    def options(self) -> EnvOptions:
+        """The env's options, checked (`EnvOptions`)."""
+        return self._options
+
+    @property
     def fixed_phase(self) -> float | None:
-        return self._fixed_phase
+        return self._options.fixed_phase
 
     @property
     def strokes_per_episode(self) -> int:
-        return self._strokes
+        return self._options.strokes
+
+    def outcome(self, summary: dict) -> tuple:
+        """The `rules.StrokeOutcome` of one simulated stroke's summary, as a plain tuple (0
+        for the fields this env's reward does not read)."""
+        return tuple(0.0 if name is None else summary[name] for name in self._outcome_fields)
+
+    def outcomes(self, columns) -> np.ndarray:
+        """The rows (6, n) of `rules.StrokeOutcome` of simulated strokes' columns."""
+        rows = np.zeros((len(self._outcome_fields), len(columns["peak_velocity"])))
+        for k, name in enumerate(self._outcome_fields):
+            if name is not None:
+                rows[k] = columns[name]
+        return rows
+
+    def bookkeep(self, strokes_done, glides, columns, episodes):
+        """`rules.after_strokes` of simulated strokes' columns: (`AfterStroke` of arrays,
+        observations)."""
+        done, terminated, floats, obs = after_strokes(
+            strokes_done, glides, self.outcomes(columns), episodes, self._task, self._p_values
+        )
+        return AfterStroke(done, terminated, *floats), obs
 
     def episode_returns(self, trans, rot, phase, glide=None) -> np.ndarray:
         """Returns of whole episodes that repeat one constant stroke each (trans m/s, rot
         rad/s, phase, and with `glide_action` the glide s, default `max_glide`; broadcast
         arrays), batched: this env's glides and rewards, from the middle of its
         `start_speed` range. What a scripted constant-stroke policy earns."""
+        o = self._options
         if glide is None:
-            glide = self._max_glide if self._glide_action else self._glide_duration
-        elif not self._glide_action:
+            glide = o.max_glide if o.glide_action else o.glide_duration
+        elif not o.glide_action:
             raise ValueError(
                 "glide is set by the action only with glide_action=True; this env "
-                f"glides glide_duration={self._glide_duration:g} s"
+                f"glides glide_duration={o.glide_duration:g} s"
             )
         trans, rot, phase, glide = np.broadcast_arrays(
             *(np.asarray(x, dtype=float) for x in (trans, rot, phase, glide))
         )
-        if self._fixed_phase is not None:
-            phase = np.full_like(trans, self._fixed_phase)
+        if o.fixed_phase is not None:
+            phase = np.full_like(trans, o.fixed_phase)
         shape, n = trans.shape, trans.size
-        speed = np.full(n, 0.5 * sum(self._start_speed))
-        total, done, episode = np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros((3, n))
-        for _ in range(self._strokes):
-            cols = self._model.simulate_batch(
+        speed = np.full(n, 0.5 * sum(o.start_speed))
+        total, done, episodes = np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros((3, n))
+        for _ in range(o.strokes):
+            columns = self._model.simulate_batch(
                 trans.ravel(), rot.ravel(), phase.ravel(), speed, work=self._with_work
             ).columns()
-            done, _, speed, _, _, rewards, _, _, episode, _ = self._bookkeep(
-                done, glide.ravel(), cols, episode
-            )  # the vector env's own rules
-            total += rewards
+            after, _ = self.bookkeep(done, glide.ravel(), columns, episodes)  # the env's rules
+            done, speed = after.strokes_done, after.end_speed
+            episodes = np.stack(
+                [after.episode_distance, after.episode_time, after.episode_joint_work]
+            )
+            total += after.reward
         return total.reshape(shape)
-
-    def _bookkeep(self, strokes_done, glides, cols, episode):
-        """`after_strokes` of simulated strokes' columns."""
-        zeros = np.zeros(len(glides))
-        work = self._with_work
-        return after_strokes(
-            strokes_done,
-            glides,
-            cols["peak_velocity"],
-            cols["glide_velocity"],
-            cols["distance"],
-            cols["efficiency"] if work else zeros,
-            cols["joint_work"] if work else zeros,
-            cols["peak_joint_power"] if self._power_cap is not None else zeros,
-            episode,
-            self._task,
-            self._p_values,
-        )
 
     def action_to_stroke(self, action):
         """(trans m/s, rot rad/s, phase) of actions (last axis), with this env's maxima and
@@ -263,16 +214,17 @@ class FrogSwimTask:
         flat = np.ascontiguousarray(action.reshape(-1, self._action_size))
         strokes, glides, _, _ = strokes_of_actions(flat, np.zeros(len(flat)), self._rules)
         out = tuple(row.reshape(action.shape[:-1]) for row in strokes[:3])
-        return (*out, glides.reshape(action.shape[:-1])) if self._glide_action else out
+        return (*out, glides.reshape(action.shape[:-1])) if self._options.glide_action else out
 
     def stroke_to_action(self, trans, rot, phase, glide=None):
         """The action of a stroke given in physical units, with this env's maxima (and with
         `glide_action`, of the `glide` s after it)."""
-        action = stroke_to_action(trans, rot, phase, self._max_trans, self._max_rot)
-        if not self._glide_action:
+        rules = ActionRules(*self._rules)
+        action = stroke_to_action(trans, rot, phase, rules.max_trans, rules.max_rot)
+        if not self._options.glide_action:
             return action
         glide = np.broadcast_to(
-            2.0 * np.asarray(glide, dtype=float) / self._max_glide - 1.0, action.shape[:-1]
+            2.0 * np.asarray(glide, dtype=float) / rules.max_glide - 1.0, action.shape[:-1]
         )
         return np.concatenate([action, glide[..., None].astype(np.float32)], axis=-1)
 

@@ -11,18 +11,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..compile import precompiled
-from ..config import Config
-from ..model import FrogModel
 from . import rules
 from .rules import checked_actions, strokes_of_actions
-from .task import FrogSwimTask
+from .task import FrogSwimTask, stroke_info
 
 first_observations = precompiled.entry("first_observations", rules.first_observations)
 
 
 class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
     """`num_envs` independent FrogSwim-v0 envs, all strokes of a step in one batched
-    `simulate`: the arguments of `FrogSwimEnv`, plus `num_envs` and `autoreset_mode`.
+    `simulate`: the options of `FrogSwimEnv`, plus `num_envs` and `autoreset_mode`.
     `gym.make_vec("FrogSwim-v0", num_envs, vectorization_mode="vector_entry_point", ...)`
     passes every keyword to it.
 
@@ -54,19 +52,9 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        reward: str = "peak_velocity",
-        strokes: int = 1,
-        glide_duration: float = 0.0,
-        config: str | dict | Config | FrogModel | None = None,
-        start_speed: float | tuple[float, float] = 0.0,
         render_mode: str | None = None,
-        fixed_phase: float | None = None,
-        target_speed: float = 0.5,
-        cost_weight: float = 1.0,
-        power_cap: float | None = None,
-        glide_action: bool = False,
-        max_glide: float = 0.5,
         autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
+        **options: Any,
     ):
         if (
             isinstance(num_envs, bool)
@@ -81,20 +69,7 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
                 f"autoreset_mode must be an AutoresetMode or one of "
                 f"{[mode.value for mode in AutoresetMode]} (got {autoreset_mode!r})"
             ) from None
-        self._setup(
-            reward,
-            strokes,
-            glide_duration,
-            config,
-            start_speed,
-            render_mode,
-            fixed_phase,
-            target_speed,
-            cost_weight,
-            power_cap,
-            glide_action,
-            max_glide,
-        )
+        self._setup(options, render_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         n = self.num_envs = int(num_envs)
         self.single_action_space = self._single_action_space
@@ -229,42 +204,20 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
         if not finite:
             raise ValueError(f"action must be finite (got {actions.tolist()})")
         info = self._model.simulate_batch(*strokes, work=self._with_work).columns()
-        (
-            done,
-            terminated,
-            end_speed,
-            glide_distance,
-            glide_time,
-            rewards,
-            swum,
-            target,
-            totals,
-            obs,
-        ) = self._bookkeep(self._strokes_done[sel], glides, info, self._episode[:, sel])
-        self._strokes_done[sel] = done
-        self._episode[:, sel] = totals
-        info.update(
-            glide_duration=glide_time,
-            glide_end_speed=end_speed,
-            glide_distance=glide_distance,
-            action_clipped=clipped,
-            reward_peak_velocity=info["peak_velocity"],
-            reward_glide_velocity=info["glide_velocity"],
-            reward_distance=swum,
-            reward_target_speed=target,
-            episode_distance=totals[0],
-            episode_time=totals[1],
-        )
-        if self._with_work:
-            info["episode_joint_work"] = totals[2]
+        after, obs = self.bookkeep(self._strokes_done[sel], glides, info, self._episode[:, sel])
+        self._strokes_done[sel] = after.strokes_done
+        self._episode[0, sel] = after.episode_distance
+        self._episode[1, sel] = after.episode_time
+        self._episode[2, sel] = after.episode_joint_work
+        info = stroke_info(info, after, clipped, self._with_work)
         self._last_stroke[:, sel] = strokes[:3]
-        self._speed[sel] = end_speed  # a copy: a reset must not touch info["glide_end_speed"]
+        self._speed[sel] = after.end_speed  # a copy: a reset leaves info["glide_end_speed"]
         if envs is None:
             self._obs = obs
         else:
             self._obs = self._obs.copy()
             self._obs[sel] = obs
-        return obs, rewards, terminated, info
+        return obs, after.reward, after.terminated, info
 
     def reset_envs(self, mask):
         """Start new episodes in the envs of `mask` (bool, num_envs); the observations of all
@@ -290,7 +243,7 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
         """Start speeds of `envs` (indices): the fixed `start_speed`, or the next uniform
         draws of each env's own generator (in blocks: a block's draws equal as many single
         draws)."""
-        low, high = self._start_speed
+        low, high = self._options.start_speed
         if high == low:
             return np.full(len(envs), low)
         block = self._DRAW_BLOCK
