@@ -64,6 +64,35 @@ class StrokeResult:
     def __getitem__(self, name):
         return getattr(self, name)
 
+    def __repr__(self) -> str:
+        """How many strokes, their inputs and headline results (a value, or the range over
+        the batch), and which fields it holds."""
+
+        def shown(values) -> str:
+            low, high = float(np.min(values)), float(np.max(values))
+            return f"{low:.4g}" if low == high else f"{low:.4g}..{high:.4g}"
+
+        n = self._inputs.shape[1]
+        inputs = ", ".join(f"{name}={shown(self._inputs[j])}" for j, name in enumerate(self.INPUTS))
+        headline = ["peak_velocity", "glide_velocity"] + ["efficiency"] * self.with_work
+        units = {
+            n: "" if SUMMARY_FIELDS[n][0] == "1" else f" {SUMMARY_FIELDS[n][0]}" for n in headline
+        }
+        results = ", ".join(
+            f"{name}={shown(self._summary[:, _SUMMARY_INDEX[name]])}{units[name]}"
+            for name in headline
+        )
+        series = (
+            f"{len(self._series)} series of {len(self.t)} samples"
+            if self._series
+            else "no series (series=False)"
+        )
+        work = "" if self.with_work else " (work=False: no work fields)"
+        return (
+            f"StrokeResult({n} stroke{'s' * (n != 1)}, shape {self.shape}; {inputs}; {results}; "
+            f"{len(self._summary_names())} summaries{work}, {series})"
+        )
+
     def _summary_names(self):
         return _ALL_SUMMARIES if self.with_work else _SUMMARIES_WITHOUT_WORK
 

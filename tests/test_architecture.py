@@ -8,7 +8,7 @@ import frog_env
 
 PACKAGE = Path(frog_env.__file__).parent
 # The public face (config has a wing of its own: the torch twin may use it alone).
-FACE = {"model", "strokes", "objectives", "io", "__init__"}
+FACE = {"model", "strokes", "objectives", "io", "progress", "__init__"}
 WINGS = {"config", "compile", "physics", "kernel", "env", "research", "torch_model", "agents"}
 # wing -> the wings it may import (its own included).
 ALLOWED = {

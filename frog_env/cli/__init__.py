@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 
+from .. import progress
 from ..config import ConfigError
 from .commands import UsageError
 from .parser import build_parser
@@ -91,6 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
     try:
         args = build_parser().parse_args(argv)
+        progress.configure(False if args.quiet else None)
         extra = missing_extra(getattr(args, "extras", ()))
         if extra:
             return _error(
@@ -113,6 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
     finally:
+        progress.configure(None)
         if in_main_thread:
             signal.signal(signal.SIGTERM, previous)
     return 0

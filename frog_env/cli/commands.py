@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import io
+from .. import io, progress
 from ..config import key_reference, shipped_configs
 from ..model import SUMMARY_FIELDS, field_reference, load_model
 
@@ -97,6 +97,7 @@ def cmd_animate(args) -> None:
     _output_file(args.out)
     model = load_model(args.config)
     model.simulate(args.trans, args.rot, args.phase)  # validates the stroke (and its reach)
+    progress.note(f"animate: drawing {args.frames} frames ...")
     save_animation(stroke_frames(model, args.trans, args.rot, args.phase, args.frames), args.out)
     print(f"wrote {args.out} ({args.frames} frames)")
 
@@ -118,10 +119,11 @@ def cmd_sweep(args) -> None:
     _output_folder(args.out)
     phases = _distinct_phases(args.phase)
     model = load_model(args.config)
+    progress.note(f"sweep: {args.n} x {args.n} strokes at {len(phases)} phase(s) ...")
     table = sweeps.sweep(model, n=args.n, phases=phases)
     out = Path(args.out)
     sweeps.write_sweep_csv(out / "sweep.csv", table)
-    for phase in args.phase:
+    for phase in progress.bar(args.phase, desc="maps", unit="phase"):
         for column in figures.MAPS:
             figures.performance_map(
                 table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase
@@ -135,6 +137,7 @@ def cmd_calibrate(args) -> None:
     _output_file(args.out)
     spec = calibration.calibration_spec(args.spec)
     model = load_model(args.config)
+    progress.note(f"calibrate: fitting {'the bound' if args.bound else 'the morphology'} ...")
     if args.bound:
         fits = list(calibration.calibration_bound(model, spec, starts=args.starts).values())
     else:
@@ -177,7 +180,12 @@ def cmd_reproduce(args) -> None:
 
     _output_folder(args.out)
     report = reproduce(
-        load_model(args.config), args.out, n=args.n, draws=args.draws, config=args.config
+        load_model(args.config),
+        args.out,
+        n=args.n,
+        draws=args.draws,
+        config=args.config,
+        progress=progress.enabled(),
     )
     worst = max(abs(t["error_pct"]) for t in report["targets"])
     print(
@@ -187,6 +195,8 @@ def cmd_reproduce(args) -> None:
 
 
 def cmd_train(args) -> None:
+    progress.note(f"train: PPO from {args.config} into {args.out} ...")
+    from frog_env.agents.curves import learning_curve
     from frog_env.agents.train import train
 
     model = train(
@@ -196,11 +206,22 @@ def cmd_train(args) -> None:
         seed=args.seed,
         resume=args.resume,
         overwrite=args.overwrite,
+        progress=progress.enabled(),
     )
+    curve = learning_curve(args.out)
     print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / 'model.zip'}")
+    if curve is not None:
+        print(f"learning curve: {curve}")
+    print(f"TensorBoard logs: tensorboard --logdir {Path(args.out) / 'tensorboard'}")
 
 
 def cmd_evaluate(args) -> None:
+    run = Path(args.run_dir)
+    if not run.is_dir():
+        raise UsageError(f"{run}: no such folder (a run folder of frogswim train --out)")
+    if not (run / "model.zip").is_file():
+        raise UsageError(f"{run} holds no model.zip: is it a finished frogswim train run?")
+    progress.note(f"evaluate {run}: the learned stroke, the grid and gradient optima ...")
     from frog_env.agents.evaluate import evaluate
 
     result = evaluate(args.run_dir)
@@ -211,6 +232,7 @@ def cmd_evaluate(args) -> None:
 
 
 def cmd_sensitivity(args) -> None:
+    progress.note("sensitivity: the torch twin's derivatives of every output ...")
     from ..research import sensitivity
 
     strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
@@ -226,6 +248,7 @@ def cmd_sensitivity(args) -> None:
 
 
 def cmd_optimize(args) -> None:
+    progress.note(f"optimize {args.reward}: gradient ascent from {args.starts} starts ...")
     from ..research import optimize
 
     result = optimize.optimize(args.reward, args.config, args.fixed_phase, args.starts)
@@ -272,6 +295,7 @@ def cmd_warmup(args) -> None:
     from ..compile.jit import cache_in_use, compile_counts
 
     batch = 256  # strokes, past the size from which the threaded kernel runs
+    progress.note("warmup: compiling (or loading) every kernel ...")
     start = time.perf_counter()
     model = load_model()
     model.simulate(0.5, 30.0)
@@ -299,6 +323,7 @@ def cmd_warmup(args) -> None:
 
 
 def cmd_experiment(args) -> None:
+    progress.note(f"experiment {args.config}: trials on Ray Tune ...")
     from frog_env.agents.experiment import run_experiment
 
     summary = run_experiment(args.config, args.out, address=args.address, num_cpus=args.num_cpus)
@@ -326,6 +351,10 @@ def cmd_biology(args) -> None:
         ppo = functools.partial(
             ppo_subset, config=args.config, timesteps=args.ppo_timesteps, seed=args.seed
         )
+    grid = " x ".join(map(str, args.grid))
+    progress.note(
+        f"biology: every objective over the {grid} grid, {args.replicates} replicates ..."
+    )
     result = write_report(
         load_model(args.config),
         args.out,

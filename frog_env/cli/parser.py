@@ -14,6 +14,16 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+class _CommandParser(_Parser):
+    """A sub-command's parser: every command takes --quiet (frog_env.progress)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.add_argument(
+            "-q", "--quiet", action="store_true", help="no progress bars or stage lines on stderr"
+        )
+
+
 def _add_config_argument(p, help="YAML file merged over configs/xenopus.yaml") -> None:
     p.add_argument("--config", type=_config_file, help=help + "; a path or a shipped name")
 
@@ -21,15 +31,23 @@ def _add_config_argument(p, help="YAML file merged over configs/xenopus.yaml") -
 def _add_stroke_arguments(p) -> None:
     _add_config_argument(p)
     p.add_argument(
-        "--trans", type=float, required=True, help="peak foot translational velocity, m/s"
+        "--trans",
+        type=_not_negative("trans", "the foot moves aft"),
+        required=True,
+        help="peak foot translational velocity, m/s",
     )
-    p.add_argument("--rot", type=float, required=True, help="peak foot rotational velocity, rad/s")
+    p.add_argument(
+        "--rot",
+        type=_not_negative("rot", "the foot turns one way, through broadside"),
+        required=True,
+        help="peak foot rotational velocity, rad/s",
+    )
     p.add_argument("--phase", type=float, default=0.0, help="rotation lag, fraction of the stroke")
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="frogswim", description="Anuran swimming model of Richards (2008).")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_CommandParser)
     p = sub.add_parser("stroke", help="simulate one power stroke and print its summaries")
     _add_stroke_arguments(p)
     p.add_argument("--v0", type=float, default=0.0, help="initial body velocity, m/s")
@@ -209,6 +227,19 @@ def _at_least(low: int):
             raise argparse.ArgumentTypeError(f"must be >= {low} (got {value})")
         return value
 
+    return parse
+
+
+def _not_negative(name: str, reason: str):
+    """An argparse type: a number >= 0, else an error saying why it must be."""
+
+    def parse(text: str) -> float:
+        value = float(text)  # a ValueError: argparse's "invalid float value"
+        if value < 0:
+            raise argparse.ArgumentTypeError(f"{name} must be >= 0 ({reason}; got {text})")
+        return value
+
+    parse.__name__ = "float"
     return parse
 
 

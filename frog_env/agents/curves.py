@@ -1,0 +1,57 @@
+"""The learning curve of a training run: `learning_curve.png` from its `evaluations.npz`
+(SB3's EvalCallback log: the deterministic return of each evaluation episode, by timestep).
+
+    learning_curve(run_dir)      # -> run_dir / "learning_curve.png", or None before any evaluation
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from frog_env.io import atomic_path
+
+FILE = "learning_curve.png"
+
+
+def evaluation_returns(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """(timesteps (n,), returns (n, episodes)) of the run's evaluations, checked finite."""
+    path = Path(run_dir) / "evaluations.npz"
+    with np.load(path) as logged:
+        timesteps = np.asarray(logged["timesteps"], dtype=float)
+        returns = np.asarray(logged["results"], dtype=float).reshape(len(timesteps), -1)
+    if not (np.isfinite(timesteps).all() and np.isfinite(returns).all()):
+        raise ValueError(f"{path}: the logged evaluations are not all finite")
+    return timesteps, returns
+
+
+def learning_curve(run_dir: str | Path, title: str | None = None) -> Path | None:
+    """Write `run_dir/learning_curve.png`: the mean evaluation return against timesteps, with
+    the range over the evaluation episodes. None (nothing written) if the run has no
+    evaluations yet."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    run = Path(run_dir)
+    if not (run / "evaluations.npz").exists():
+        return None
+    timesteps, returns = evaluation_returns(run)
+    if not len(timesteps):
+        return None
+    fig = Figure(figsize=(6.0, 3.6), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    ax.fill_between(
+        timesteps, returns.min(axis=1), returns.max(axis=1), alpha=0.25, label="range of episodes"
+    )
+    ax.plot(timesteps, returns.mean(axis=1), "o-", ms=3, label="mean evaluation return")
+    ax.set_xlabel("timesteps (env steps)")
+    ax.set_ylabel("episode return (deterministic policy)")
+    ax.set_title(title or f"Learning curve of {run}")
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    with atomic_path(run / FILE) as tmp:
+        fig.savefig(tmp, format="png")
+    return run / FILE
