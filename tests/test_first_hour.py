@@ -1,0 +1,124 @@
+"""What a new user meets first: names reachable after `import frog_env`, readable results,
+errors that say why, a fast refusal of a missing run, an animation that shows the frog swim,
+a learning curve."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import frog_env
+from frog_env.cli import main
+
+
+def _python(code: str) -> str:
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
+def test_submodules_are_attributes_after_import_frog_env():
+    out = _python(
+        "import sys, frog_env\n"
+        "n = len(frog_env.model.SUMMARY_FIELDS)\n"
+        "env = frog_env.env.FrogSwimEnv\n"
+        "print(n, sorted({'torch', 'stable_baselines3', 'ray'} & set(sys.modules)))"
+    )
+    assert out == f"{len(frog_env.model.SUMMARY_FIELDS)} []"
+    with pytest.raises(AttributeError, match="no attribute 'modle'"):
+        frog_env.modle  # noqa: B018
+
+
+def test_stroke_result_repr_says_what_it_holds(model):
+    one = model.simulate(0.8, 60.0, 0.1)
+    text = repr(one)
+    assert text.startswith("StrokeResult(1 stroke, shape ();")
+    assert "trans=0.8, rot=60, phase=0.1, v0=0" in text
+    assert f"peak_velocity={float(one.peak_velocity):.4g} m/s" in text
+    assert f"efficiency={float(one.efficiency):.4g};" in text
+    assert f"series of {len(model.t)} samples" in text
+    batch = model.simulate(np.linspace(0.2, 0.8, 4), 30.0, series=False, work=False)
+    text = repr(batch)
+    low, high = batch.peak_velocity.min(), batch.peak_velocity.max()
+    assert text.startswith("StrokeResult(4 strokes, shape (4,); trans=0.2..0.8, rot=30,")
+    assert f"peak_velocity={low:.4g}..{high:.4g} m/s" in text
+    assert "no work fields" in text and "no series" in text and "efficiency" not in text
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--trans", "-0.1", "--rot", "30"], "trans must be >= 0 (the foot moves aft; got -0.1)"),
+        (["--trans", "0.4", "--rot", "-5"], "rot must be >= 0 (the foot turns one way"),
+    ],
+)
+def test_negative_stroke_inputs_say_why(argv, message, capsys):
+    for command in ("stroke", "animate"):
+        out = ["--out", "never.gif"] if command == "animate" else []
+        assert main([command, *argv, *out]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err, err
+
+
+def test_evaluate_refuses_a_missing_folder_before_importing_torch(tmp_path):
+    code = (
+        "import sys\n"
+        "from frog_env.cli import main\n"
+        f"code = main(['evaluate', {str(tmp_path / 'nowhere')!r}])\n"
+        f"code2 = main(['evaluate', {str(tmp_path)!r}])\n"
+        "print(code, code2, 'torch' in sys.modules)"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.stdout.strip() == "2 2 False", proc.stderr
+    lines = proc.stderr.splitlines()
+    assert "nowhere: no such folder" in lines[0]
+    assert "holds no model.zip" in lines[1]
+
+
+def _columns(frame, colour):
+    rgb = tuple(int(colour[i : i + 2], 16) for i in (1, 3, 5))
+    return np.flatnonzero((frame == rgb).all(axis=-1).any(axis=0))
+
+
+def test_the_camera_is_fixed_in_the_water(model):
+    """The body's snout moves across the frames by the body's displacement (from simulate's
+    series), and the scale bar is as long as it says, both in pixels."""
+    from frog_env.env.rendering import FrogRenderer, stroke_frames
+
+    trans, rot = 0.8, 60.0
+    frames = stroke_frames(model, trans, rot, 0.0, n_frames=4)
+    travel = float(model.simulate(trans, rot).displacement[-1])
+    renderer = FrogRenderer(model, travel=travel)
+    (x0, x1), width = renderer.xlim, frames[0].shape[1]
+    pixels_per_m = width / (x1 - x0)
+    snout = [_columns(f, "#7a8b5a").max() for f in frames]  # the body's fill colour
+    assert snout[-1] - snout[0] == pytest.approx(travel * pixels_per_m, abs=2)
+    assert travel * pixels_per_m > 20  # it visibly moves
+    black = (frames[0] == 0).all(axis=-1)
+    bottom = black[frames[0].shape[0] // 2 :]
+    longest = max(
+        np.diff(np.flatnonzero(np.diff(np.r_[0, row, 0]))).max(initial=0) for row in bottom
+    )
+    assert longest == pytest.approx(renderer.scale_bar * pixels_per_m, abs=2)
+    renderer.close()
+
+
+def test_learning_curve_from_evaluations(tmp_path):
+    from PIL import Image
+
+    from frog_env.agents.curves import evaluation_returns, learning_curve
+
+    assert learning_curve(tmp_path) is None  # no evaluations yet: nothing written
+    timesteps = np.array([512, 1024, 1536])
+    results = np.array([[0.5, 0.6], [0.8, 0.9], [1.0, 1.0]])
+    np.savez(tmp_path / "evaluations.npz", timesteps=timesteps, results=results, ep_lengths=results)
+    path = learning_curve(tmp_path)
+    assert path == tmp_path / "learning_curve.png"
+    assert Image.open(path).size == (720, 432)  # 6 x 3.6 in at 120 dpi
+    read_timesteps, read_returns = evaluation_returns(tmp_path)
+    np.testing.assert_array_equal(read_timesteps, timesteps)
+    np.testing.assert_array_equal(read_returns, results)
+    np.savez(tmp_path / "evaluations.npz", timesteps=timesteps, results=results * np.nan)
+    with pytest.raises(ValueError, match="evaluations.npz: the logged evaluations are not all"):
+        learning_curve(tmp_path)
