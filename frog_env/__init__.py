@@ -9,7 +9,16 @@ from gymnasium.envs.registration import register as _register
 
 from .config import Config, ConfigError, load_config
 
-__all__ = ["Config", "ConfigError", "FrogModel", "StrokeResult", "load_config", "load_model"]
+__all__ = [
+    "REWARD_THRESHOLDS",
+    "Config",
+    "ConfigError",
+    "FrogModel",
+    "StrokeResult",
+    "load_config",
+    "load_model",
+    "variant_id",
+]
 
 _LAZY = {"FrogModel": "model", "StrokeResult": "model", "load_model": "model"}
 # Reached as attributes, imported on first use: `import frog_env` stays light (no numba,
@@ -55,8 +64,39 @@ def __dir__():
     return sorted({*globals(), *_LAZY, *_SUBMODULES, "__version__"})
 
 
-_register(
-    id="FrogSwim-v0",
-    entry_point="frog_env.env.single:FrogSwimEnv",
-    vector_entry_point="frog_env.env.vector:FrogSwimVectorEnv",
-)
+_ENTRY_POINTS = {
+    "entry_point": "frog_env.env.single:FrogSwimEnv",
+    "vector_entry_point": "frog_env.env.vector:FrogSwimVectorEnv",
+}
+_register(id="FrogSwim-v0", **_ENTRY_POINTS)
+
+# The spec's `reward_threshold` of each variant FrogSwim<Reward>-v0 (FrogSwim-v0 with that
+# reward, its other arguments at their defaults): 0.98 of the reward's exhaustive-grid
+# optimum at the shipped config, the level the PPO configs are held to; for target_speed,
+# an error of 2 % of the target speed. Computed by `python benchmarks/grid_optima.py`
+# (`--check` compares; tests/test_first_hour.py recomputes them from the model).
+REWARD_THRESHOLDS = {
+    "peak_velocity": 1.078,
+    "glide_velocity": 0.7978,
+    "efficiency": 0.3062,
+    "distance": 0.02843,
+    "target_speed": -0.01,
+    "cost_peak_velocity": 0.3525,
+    "cost_glide_velocity": 0.3525,
+    "power_limited_peak_velocity": 0.8625,
+}
+
+
+def variant_id(reward: str) -> str:
+    """The registered variant of FrogSwim-v0 with `reward`: `peak_velocity` ->
+    `FrogSwimPeakVelocity-v0`."""
+    return "FrogSwim" + "".join(word.capitalize() for word in reward.split("_")) + "-v0"
+
+
+for _reward, _threshold in REWARD_THRESHOLDS.items():
+    _register(
+        id=variant_id(_reward),
+        kwargs={"reward": _reward},
+        reward_threshold=_threshold,
+        **_ENTRY_POINTS,
+    )

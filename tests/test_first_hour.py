@@ -122,3 +122,54 @@ def test_learning_curve_from_evaluations(tmp_path):
     np.savez(tmp_path / "evaluations.npz", timesteps=timesteps, results=results * np.nan)
     with pytest.raises(ValueError, match="evaluations.npz: the logged evaluations are not all"):
         learning_curve(tmp_path)
+
+
+@pytest.mark.slow
+def test_each_variant_is_registered_with_098_of_its_grid_optimum(model):
+    """Recomputed from the model over the 33 x 33 x 21 grid (the objectives' formulas, not
+    the env): each registered threshold is 0.98 of its reward's grid optimum."""
+    import gymnasium as gym
+
+    from frog_env import objectives
+
+    s = model.config.stroke
+    trans, rot, phase = (
+        a.ravel()
+        for a in np.meshgrid(
+            np.linspace(0, s.max_translational_velocity, 33),
+            np.linspace(0, s.max_rotational_velocity, 33),
+            np.linspace(-0.5, 0.5, 21),
+            indexing="ij",
+        )
+    )
+    res = model.simulate(trans, rot, phase, series=False, work=True)
+    reference = objectives.reference_stroke(model)
+    work = objectives.reference_work(model, reference)
+    values = {
+        "peak_velocity": res.peak_velocity,
+        "glide_velocity": res.glide_velocity,
+        "efficiency": res.efficiency,
+        "distance": res.distance,
+        "cost_peak_velocity": objectives.cost_weighted_speed(
+            res.peak_velocity, res.joint_work, 1.0, work
+        ),
+        "cost_glide_velocity": objectives.cost_weighted_speed(
+            res.glide_velocity, res.joint_work, 1.0, work
+        ),
+        "power_limited_peak_velocity": objectives.power_limited_speed(
+            res.peak_velocity, res.peak_joint_power, 0.5 * float(reference.peak_joint_power)
+        ),
+    }
+    assert set(frog_env.REWARD_THRESHOLDS) == {*values, "target_speed"}
+    for reward, value in values.items():
+        spec = gym.spec(frog_env.variant_id(reward))
+        assert spec.kwargs == {"reward": reward}
+        assert spec.reward_threshold == pytest.approx(0.98 * value.max(), rel=1e-3), (
+            f"{reward}: rerun python benchmarks/grid_optima.py and update REWARD_THRESHOLDS"
+        )
+    # target_speed: the grid meets the 0.5 m/s target, and the threshold allows 2 % of it.
+    assert np.abs(res.glide_velocity - 0.5).min() < 1e-3
+    assert gym.spec("FrogSwimTargetSpeed-v0").reward_threshold == -0.01
+    env = gym.make("FrogSwimGlideVelocity-v0")
+    assert env.unwrapped.options.reward == "glide_velocity"
+    assert gym.spec("FrogSwim-v0").reward_threshold is None  # its reward is an argument

@@ -117,6 +117,29 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     totals so far `episode_distance`, `episode_time` (and `episode_joint_work` with work),
     so that rewards can be recombined offline.
 
+    What a good return is: the best constant stroke of the exhaustive 33 x 33 x 21 grid over
+    the action box, one stroke from rest, the other arguments at their defaults, at the
+    shipped config (`python benchmarks/grid_optima.py`). Each one-stroke reward with a
+    trustworthy optimum has a registered variant, `FrogSwim<Reward>-v0`
+    (`frog_env.variant_id(reward)`: FrogSwim-v0 with that reward), whose
+    `spec.reward_threshold` is 0.98 of it, the level the shipped PPO configs are held to
+    (`frog_env.REWARD_THRESHOLDS`). FrogSwim-v0 itself has none: its reward is an argument.
+
+    | reward                        | grid optimum | at trans, rot, phase | reward_threshold |
+    |-------------------------------|--------------|----------------------|------------------|
+    | `peak_velocity`               | 1.100 m/s    | 0.80, 60, -0.05      | 1.078            |
+    | `glide_velocity`              | 0.8141 m/s   | 0.80, 60, +0.35      | 0.7978           |
+    | `efficiency`                  | 0.3125       | 0.50, 60, -0.15      | 0.3062           |
+    | `distance`                    | 0.02901 m    | 0.80, 60, -0.15      | 0.02843          |
+    | `target_speed`                | 0 (met)      | a surface of strokes | -0.01 (2 % of it)|
+    | `cost_peak_velocity`          | 0.3597 m/s   | 0.15, 60, +0.40      | 0.3525           |
+    | `cost_glide_velocity`         | 0.3597 m/s   | 0.15, 60, +0.40      | 0.3525           |
+    | `power_limited_peak_velocity` | 0.8801 m/s   | 0.80, 60, +0.30      | 0.8625           |
+
+    `economy` has no variant: its optimum is the grid's smallest stroke (economy grows
+    without bound as the stroke vanishes); nor have the episode rewards, whose optimum
+    depends on the episode's strokes and glides.
+
     ## Starting State
     The body's speed is `start_speed` (default 0: from rest, as in all the paper's
     sweeps), or uniform in a `(low, high)` range drawn from the env's seeded generator.
@@ -152,7 +175,10 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     | `max_glide`      | float           | `0.5`             | s, longest glide of action 3 (6)  |
 
     (1) 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in [-0.5, 0.5];
-    action 2 then ignored. (4) None: half the reference stroke's peak joint power. (5) a
+    action 2 then ignored. (4) in watts, a peak joint power; None: half the reference
+    stroke's peak joint power P_ref (6.84 W at the shipped config, so 3.42 W;
+    `objectives.reference_stroke(model).peak_joint_power`). docs/biology.md gives caps as
+    fractions f of P_ref: pass `power_cap=f * P_ref`. (5) a
     stroke-and-glide rhythm. (6) in (0, 10]. `config=None` is the shipped defaults;
     `start_speed` and `target_speed` lie in [0, 10] m/s; `cost_weight` is any finite number.
 
