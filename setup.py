@@ -20,11 +20,20 @@ for name, folder in (("frog_env", ROOT), *((f"frog_env.{w}", ROOT / w) for w in 
 from frog_env.compile import precompiled  # noqa: E402
 
 
+def _say(line: str) -> None:
+    """One line for the user: on the terminal itself where the build has one (pip hides the
+    build's stdout and stderr unless -v is given), else on stderr."""
+    try:
+        with open("/dev/tty", "w") as terminal:
+            print(line, file=terminal)
+    except OSError:  # no terminal (CI, a container without one): stderr, for the log
+        print(line, file=sys.stderr)
+
+
 def _skipped(exc: Exception) -> None:
-    print(
+    _say(
         f"warning: frog_env's ahead-of-time kernels are not built ({exc}); numba compiles "
-        "the same code on first use instead",
-        file=sys.stderr,
+        "the same code on first use instead"
     )
 
 
@@ -32,7 +41,6 @@ try:  # numba.pycc may be missing (it is pending deprecation), or the JIT disabl
     from frog_env.env import rules
     from frog_env.kernel import integrator
 
-    print("frog_env: compiling the ahead-of-time kernels (a minute or two) ...", file=sys.stderr)
     kernels = precompiled.extension({**integrator.ahead_of_time(), **rules.ahead_of_time()})
 except Exception as exc:
     _skipped(exc)
@@ -46,11 +54,12 @@ else:
     class BuildExtensions(build_ext.build_ext):
         def build_extension(self, ext):
             ext.sources = numba_sources
+            _say("frog_env: compiling the ahead-of-time kernels (a minute or two) ...")
             try:
                 super().build_extension(ext)
             except Exception as exc:  # numba's errors, which `optional` does not cover
                 _skipped(exc)
             else:
-                print("frog_env: ahead-of-time kernels built", file=sys.stderr)
+                _say("frog_env: ahead-of-time kernels built")
 
     setup(ext_modules=[kernels], cmdclass={"build_ext": BuildExtensions})

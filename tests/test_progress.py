@@ -210,3 +210,38 @@ def test_progress_on_a_terminal_and_none_when_piped(name, tiny_run):
     quiet, code = piped(argv("piped"), tiny_run, 2 * seconds + 5)
     assert code in (0, None) and "rror" not in quiet, quiet  # it ran, and ran well
     assert not PROGRESS.search(quiet), f"progress when piped from frogswim {name}:\n{quiet}"
+
+
+@pytest.mark.slow
+def test_the_install_says_when_it_compiles_with_its_output_hidden(tmp_path):
+    """pip hides a build's stdout and stderr: the two lines around the kernels' compile reach
+    the terminal all the same (a pseudo-terminal here, the build's output sent nowhere)."""
+    import pty
+
+    build = [sys.executable, "setup.py", "-q", "build_ext"]
+    build += ["--build-lib", str(tmp_path / "lib"), "--build-temp", str(tmp_path / "temp")]
+    pid, terminal = pty.fork()
+    if pid == 0:  # the build, with the pseudo-terminal as its controlling terminal
+        nowhere = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(nowhere, 1)
+        os.dup2(nowhere, 2)
+        os.chdir(ROOT)
+        os.execv(sys.executable, build)
+    chunks = []
+    while True:
+        try:
+            data = os.read(terminal, 65536)
+        except OSError:  # EIO: the build ended
+            break
+        if not data:
+            break
+        chunks.append(data)
+    _, status = os.waitpid(pid, 0)
+    os.close(terminal)
+    shown = b"".join(chunks).decode(errors="replace").replace("\r\n", "\n")
+    assert os.waitstatus_to_exitcode(status) == 0
+    assert shown.splitlines() == [
+        "frog_env: compiling the ahead-of-time kernels (a minute or two) ...",
+        "frog_env: ahead-of-time kernels built",
+    ]
+    assert list((tmp_path / "lib" / "frog_env" / "compile").glob("_precompiled*.so"))
