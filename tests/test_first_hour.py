@@ -173,3 +173,24 @@ def test_each_variant_is_registered_with_098_of_its_grid_optimum(model):
     env = gym.make("FrogSwimGlideVelocity-v0")
     assert env.unwrapped.options.reward == "glide_velocity"
     assert gym.spec("FrogSwim-v0").reward_threshold is None  # its reward is an argument
+
+
+def test_citation_license_and_changelog_agree_with_the_package():
+    import re
+    from pathlib import Path
+
+    import yaml
+
+    root = Path(__file__).resolve().parent.parent
+    pyproject = (root / "pyproject.toml").read_text()
+    version = re.search(r'^version = "([^"]+)"', pyproject, re.M).group(1)
+    assert re.search(r'^license = "MIT"', pyproject, re.M)
+    assert (root / "LICENSE").read_text().startswith("MIT License")
+    citation = yaml.safe_load((root / "CITATION.cff").read_text())
+    assert citation["cff-version"] == "1.2.0" and citation["type"] == "software"
+    assert str(citation["version"]) == version and citation["license"] == "MIT"
+    paper = citation["references"][0]
+    assert paper["doi"] == "10.1242/jeb.019844" and paper["year"] == 2008
+    assert (paper["volume"], paper["start"], paper["end"]) == (211, 3181, 3194)
+    changelog = (root / "CHANGELOG.md").read_text()
+    assert re.search(r"^## (\S+)", changelog, re.M).group(1) == version
