@@ -194,3 +194,33 @@ def test_citation_license_and_changelog_agree_with_the_package():
     assert (paper["volume"], paper["start"], paper["end"]) == (211, 3181, 3194)
     changelog = (root / "CHANGELOG.md").read_text()
     assert re.search(r"^## (\S+)", changelog, re.M).group(1) == version
+
+
+def test_the_readme_figure_holds_the_model_values(model):
+    """The README's chart (python benchmarks/readme_figure.py): the frogs' and the grid
+    optimum's bars are the model's peak velocities at their strokes, and PPO's is within
+    the variant's threshold of the optimum."""
+    import re
+    from pathlib import Path
+
+    from frog_env.research.frogs import live_frogs
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    block = re.search(r"<!-- figure: (.*?) -->\n```mermaid\n(.*?)```", readme, re.S)
+    assert block.group(1) == "python benchmarks/readme_figure.py runs/ppo_peak_velocity"
+    labels = re.findall(r'"([^"]+)"', re.search(r"x-axis \[(.*)\]", block.group(2)).group(1))
+    values = re.search(r"bar \[(.*)\]", block.group(2)).group(1).split(",")
+    bars = dict(zip(labels, map(float, values), strict=True))
+    s = model.config.stroke
+    trans, rot, phase = np.meshgrid(
+        np.linspace(0, s.max_translational_velocity, 33),
+        np.linspace(0, s.max_rotational_velocity, 33),
+        np.linspace(-0.5, 0.5, 21),
+        indexing="ij",
+    )
+    optimum = float(model.simulate(trans, rot, phase, series=False, work=False).peak_velocity.max())
+    assert bars["grid optimum"] == pytest.approx(optimum, abs=5e-4)
+    for frog in live_frogs():
+        at_mean = model.simulate(frog.trans_mean, frog.rot_mean, frog.phase_mean)
+        assert bars[f"frog {frog.frog}"] == pytest.approx(float(at_mean.peak_velocity), abs=5e-4)
+    assert 0.98 * optimum <= bars["PPO (learned)"] <= optimum * 1.001
