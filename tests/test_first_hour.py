@@ -196,6 +196,7 @@ def test_citation_license_and_changelog_agree_with_the_package():
     assert re.search(r"^## (\S+)", changelog, re.M).group(1) == version
 
 
+@pytest.mark.slow
 def test_the_readme_figure_holds_the_model_values(model):
     """The README's chart (python benchmarks/readme_figure.py): the frogs' and the grid
     optimum's bars are the model's peak velocities at their strokes, and PPO's is within
