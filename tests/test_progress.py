@@ -84,7 +84,8 @@ def test_quiet_silences_a_command_on_a_terminal(monkeypatch, tmp_path, auto):
     for quiet in (False, True):
         stream = Terminal()
         monkeypatch.setattr(sys, "stderr", stream)
-        argv = ["sweep", "--n", "3", "--out", str(tmp_path / str(quiet))]
+        argv = ["animate", "--trans", "0.4", "--rot", "30", "--frames", "2"]
+        argv += ["--out", str(tmp_path / f"{quiet}.gif")]
         assert main(argv + ["--quiet"] * quiet) == 0
         assert bool(PROGRESS.search(stream.getvalue())) is not quiet, stream.getvalue()
     assert progress.enabled()  # --quiet holds for its own command only
