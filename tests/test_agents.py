@@ -187,7 +187,7 @@ def test_bad_config_layout_and_missing_run(tmp_path, capsys):
     with pytest.raises(RunConfigError, match="missing key"):
         load_run_config(path)
     assert main(["evaluate", str(tmp_path / "nothing")]) == 2
-    assert "model.zip not found" in capsys.readouterr().err
+    assert "nothing: no such folder" in capsys.readouterr().err
 
 
 def _snapshot(folder):
