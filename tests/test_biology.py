@@ -11,6 +11,7 @@ from scipy.spatial.distance import mahalanobis
 from frog_env import cli
 from frog_env.config import shipped_configs
 from frog_env.research import biology as br
+from frog_env.research import biology_report
 from frog_env.research.frogs import FrogKinematics, bootstrap_mean_distances, live_frogs
 
 
@@ -85,14 +86,20 @@ def report(model, tmp_path_factory):
         rhythm_grid=(5, 5, 3, 3),
         command="frogswim biology --out X --grid 9 9 5",
     )
-    return out, result, coarse
+    return out, result["scan"], coarse
 
 
 def test_report_markdown_is_reproducible_from_its_json(report):
     out, _, _ = report
     saved = json.loads((out / "biology.json").read_text())
-    assert br.biology_markdown(saved) == (out / "biology.md").read_text()
-    for name in ("objective_maps.png", "optimum_path.png", "distance.png", "phase.png"):
+    assert biology_report.biology_markdown(saved) == (out / "biology.md").read_text()
+    assert biology_report.figure_names(saved) == [
+        "objective_maps.png",
+        "optimum_path.png",
+        "distance.png",
+        "phase.png",
+    ]
+    for name in biology_report.figure_names(saved):
         assert (out / name).stat().st_size > 10_000
 
 

@@ -319,6 +319,7 @@ def cmd_biology(args) -> None:
     )
     command += " --ppo" if args.ppo else ""
     command += f" --ppo-timesteps {args.ppo_timesteps}" if args.ppo_timesteps else ""
+    command += f" --ioc --ioc-replicates {args.ioc_replicates}" if args.ioc else ""
     ppo = None
     if args.ppo:
         from ..agents.biology import ppo_subset
@@ -334,6 +335,9 @@ def cmd_biology(args) -> None:
         seed=args.seed,
         command=command,
         ppo=ppo,
+        ioc=args.ioc,
+        ioc_replicates=args.ioc_replicates,
+        progress=not args.quiet,
     )
     print(
         f"wrote {Path(args.out) / 'biology.md'}, biology.json and figures in "

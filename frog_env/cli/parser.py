@@ -139,6 +139,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--ppo-timesteps", type=_at_least(1), help="override the PPO config's n_timesteps"
     )
+    p.add_argument(
+        "--ioc",
+        action="store_true",
+        help="also fit a composite objective to the frogs (inverse optimal control; minutes)",
+    )
+    p.add_argument(
+        "--ioc-replicates",
+        type=_at_least(1),
+        default=2000,
+        help="bootstrap replicates of the fitted weights",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=commands.cmd_biology)
 

@@ -58,6 +58,58 @@ class FrogKinematics:
         return (np.asarray(stroke, dtype=float) - self.mean) / self.sd
 
 
+@dataclass(frozen=True)
+class FrogDraws:
+    """Bootstrap replicates of a set of frogs: in replicate b, frog slot j stands for frog
+    `frogs[index[b, j]]`, and `means[b, j]` is the mean of that frog's strokes drawn anew
+    (its number of strokes from its mean +- s.d., clipped to the stroke box); `sd[b, j]` is
+    that frog's s.d. Shapes (replicates, frogs) and (replicates, frogs, 3)."""
+
+    index: np.ndarray
+    means: np.ndarray
+    sd: np.ndarray
+
+    def mean_distances(self, strokes, chunk: int = 2**22) -> np.ndarray:
+        """(replicates, k): the mean over the frog slots of the Mahalanobis distance of each
+        of `strokes` (k, 3) from the slot's drawn mean under its frog's s.d."""
+        strokes = np.asarray(strokes, dtype=float).reshape(-1, 3)
+        replicates, slots = self.index.shape
+        out = np.empty((replicates, len(strokes)))
+        step = max(1, chunk // max(1, slots * len(strokes) * 3))
+        for b in range(0, replicates, step):
+            z = (strokes[None, None] - self.means[b : b + step, :, None]) / self.sd[
+                b : b + step, :, None
+            ]
+            out[b : b + step] = np.sqrt(np.einsum("bjkx,bjkx->bjk", z, z)).mean(axis=1)
+        return out
+
+
+def bootstrap_draws(
+    frogs: list[FrogKinematics], replicates: int, seed: int, max_trans: float, max_rot: float
+) -> FrogDraws:
+    """Two-level bootstrap of the frogs (seeded numpy; parametric inside, which
+    `scipy.stats.bootstrap` does not do): each replicate resamples the frogs with replacement
+    and, for each frog drawn, its number of strokes from independent normals at its mean +-
+    s.d., clipped to the stroke box (0..max, phase in [-0.5, 0.5]); the mean of those
+    strokes stands for the frog."""
+    if replicates < 1:
+        raise ValueError(f"replicates must be >= 1 (got {replicates})")
+    rng = np.random.default_rng(seed)
+    mean = np.array([f.mean for f in frogs])
+    sd = np.array([f.sd for f in frogs])
+    strokes = np.array([f.strokes for f in frogs])
+    index = rng.integers(0, len(frogs), (replicates, len(frogs)))
+    z = rng.standard_normal((replicates, len(frogs), strokes.max(), 3))
+    drawn = np.clip(
+        mean[index][:, :, None] + sd[index][:, :, None] * z,
+        [0.0, 0.0, -0.5],
+        [max_trans, max_rot, 0.5],
+    )
+    used = np.arange(strokes.max()) < strokes[index][..., None]  # each frog's own count
+    means = (drawn * used[..., None]).sum(axis=2) / used.sum(axis=2)[..., None]
+    return FrogDraws(index, means, sd[index])
+
+
 def bootstrap_mean_distances(
     frogs: list[FrogKinematics],
     strokes,
@@ -66,24 +118,9 @@ def bootstrap_mean_distances(
     max_trans: float,
     max_rot: float,
 ) -> np.ndarray:
-    """Bootstrap of the mean over frogs of the Mahalanobis distance from each of `strokes`
-    (k, 3): each replicate resamples the frogs with replacement and, for each frog drawn,
-    its number of strokes from its mean +- s.d. (`FrogKinematics.sample`), whose mean stroke
-    stands for the frog. Seeded numpy resampling (two levels, parametric inside, which
-    `scipy.stats.bootstrap` does not do). Returns (replicates, k)."""
-    strokes = np.asarray(strokes, dtype=float).reshape(-1, 3)
-    if replicates < 1:
-        raise ValueError(f"replicates must be >= 1 (got {replicates})")
-    rng = np.random.default_rng(seed)
-    out = np.empty((replicates, len(strokes)))
-    for b in range(replicates):
-        total = np.zeros(len(strokes))
-        for i in rng.integers(0, len(frogs), len(frogs)):
-            frog = frogs[i]
-            drawn = np.mean(frog.sample(rng, frog.strokes, max_trans, max_rot), axis=1)
-            total += cdist(drawn[None], strokes, "mahalanobis", VI=np.diag(1.0 / frog.sd**2))[0]
-        out[b] = total / len(frogs)
-    return out
+    """Bootstrap (`bootstrap_draws`) of the mean over frogs of the Mahalanobis distance from
+    each of `strokes` (k, 3). Returns (replicates, k)."""
+    return bootstrap_draws(frogs, replicates, seed, max_trans, max_rot).mean_distances(strokes)
 
 
 def live_frogs() -> list[FrogKinematics]:
