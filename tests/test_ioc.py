@@ -10,6 +10,7 @@ import pytest
 from scipy.optimize import linprog
 
 from frog_env.research import biology, biology_report, ioc, ioc_study
+from frog_env.research.biology_grid import stroke_fields
 from frog_env.research.frogs import FrogKinematics, live_frogs
 
 GRID = (11, 11, 7)
@@ -57,13 +58,11 @@ def test_polish_beats_the_grid_and_an_exhaustive_phase_scan(coarse, grid):
     np.testing.assert_allclose(stroke[:2], [0.8, 60.0])
     phases = np.linspace(-0.5, 0.5, 201)
     scan = coarse.simulate(0.8, 60.0, phases, series=False).peak_velocity
-    assert value >= grid.norm({**_fields(coarse, stroke), "peak_velocity": scan.max()})[0] - 1e-9
+    assert (
+        value
+        >= grid.norm({**stroke_fields(coarse, *stroke), "peak_velocity": scan.max()})[0] - 1e-9
+    )
     assert value >= grid.features[grid.optimal_rows(w)[0], 0] - 1e-15
-
-
-def _fields(model, stroke):
-    res = model.simulate(*stroke, series=False)
-    return {n: res[n] for n in ioc.NAMES}
 
 
 def test_weight_region_agrees_with_random_sampling(grid):
@@ -108,7 +107,7 @@ def test_ceiling_equals_an_exact_census_of_reachable_strokes(coarse):
     exact = frog.distances(g.strokes[np.array(reachable)]).min()
     loss = ioc_study.frog_loss(frog.mean[None], frog.sd[None])
     fit = ioc.fit_weights(g, loss, seeds, seed=0)
-    assert fit.grid_loss == pytest.approx(exact, rel=1e-12)
+    assert fit.grid_best == pytest.approx(exact, rel=1e-12)
 
 
 def test_planted_weights_are_recovered_within_their_bootstrap_band(coarse, grid):

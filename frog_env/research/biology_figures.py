@@ -249,9 +249,13 @@ def ioc_prediction(r: dict, path: Path) -> None:
         ax = fig.add_subplot(1, 3, k + 1)
         for j, p in enumerate(r["prediction"].values()):
             s, (lo, hi) = p["shift"][axis], p["band"][axis]
-            ax.errorbar(j, s, yerr=[[s - lo], [hi - s]], fmt="o", capsize=3)
+            label = "under the fitted weights, with the 95 % bootstrap band" if j == 0 else None
+            ax.errorbar(j, s, yerr=[[s - lo], [hi - s]], fmt="o", color="k", capsize=3, label=label)
         ax.axhline(0, color="grey", lw=0.5)
-        ax.set_xticks(range(len(r["prediction"])), [f"added {name}" for name in r["prediction"]])
+        ax.set_xticks(range(len(r["prediction"])), [p["label"] for p in r["prediction"].values()])
+        ax.set_xlim(-0.5, len(r["prediction"]) - 0.5)
+        if k == 0:
+            ax.legend(fontsize=7)
         ax.set_xlabel("change of the body")
         ax.set_ylabel(f"change of the {AXIS_LABELS[axis]}", fontsize=7)
     _save(fig, path)

@@ -19,7 +19,6 @@ FIELDS = (
     "joint_work",
     "peak_joint_power",
     "peak_thrust",
-    "deceleration_pct",
 )
 
 

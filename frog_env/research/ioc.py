@@ -38,14 +38,24 @@ FEATURES = {
     "joint_work": (-1, "J", "muscle work, positive and negative"),
     "peak_joint_power": (-1, "W", "peak joint power"),
     "peak_thrust": (-1, "N", "peak thrust of the feet (muscle force)"),
-    "deceleration_pct": (-1, "%", "speed lost between the peak and the glide (surging)"),
+    # Speed lost after the peak (surging), in m/s: the model's deceleration_pct divides by a
+    # peak velocity that vanishes with the stroke, so it grows without bound there.
+    "speed_loss": (-1, "m/s", "peak velocity - glide velocity (surging)"),
 }
 NAMES = tuple(FEATURES)
 ORIENTATION = np.array([FEATURES[n][0] for n in NAMES], dtype=float)
 PROBES = 20_000  # random weight vectors whose optima seed the reachable strokes
 DE_OPTIONS = {"popsize": 10, "maxiter": 60, "mutation": (0.5, 1.0), "recombination": 0.7}
+FINALISTS = 16  # members of DE's last population polished on the model
 ROUNDS = 5  # DE reruns at most this often when the full grid finds a stroke the candidates miss
 LP_TOLERANCE = 1e-12
+
+
+def raw_feature(fields: dict, name: str) -> np.ndarray:
+    """Feature `name` of `stroke_fields`, in its unit, before orientation and scaling."""
+    if name == "speed_loss":
+        return np.asarray(fields["peak_velocity"], float) - np.asarray(fields["glide_velocity"])
+    return np.asarray(fields[name], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -58,7 +68,7 @@ class Normalisation:
 
     @classmethod
     def of(cls, fields: dict) -> Normalisation:
-        oriented = ORIENTATION * np.stack([np.ravel(fields[n]) for n in NAMES], axis=-1)
+        oriented = ORIENTATION * np.stack([np.ravel(raw_feature(fields, n)) for n in NAMES], -1)
         low, high = oriented.min(axis=0), oriented.max(axis=0)
         if not np.all(high > low):
             flat = [n for n, lo, hi in zip(NAMES, low, high, strict=True) if not hi > lo]
@@ -67,7 +77,7 @@ class Normalisation:
 
     def __call__(self, fields: dict) -> np.ndarray:
         """(..., K) normalised features of `stroke_fields` (broadcast shape ...)."""
-        raw = np.stack([np.asarray(fields[n], dtype=float) for n in NAMES], axis=-1)
+        raw = np.stack([raw_feature(fields, n) for n in NAMES], axis=-1)
         return (ORIENTATION * raw - self.low) / self.span
 
     def record(self) -> dict:
@@ -97,15 +107,11 @@ class FeatureGrid:
         the whole grid): one matrix product per chunk."""
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
         rows = np.arange(len(self.strokes)) if rows is None else np.asarray(rows)
-        table = np.ascontiguousarray(
-            self.features[rows].T
-        )  # einsum: no BLAS threads, which contend on few cores
+        table = np.ascontiguousarray(self.features[rows].T)
         out = np.empty(len(weights), dtype=int)
         step = max(1, chunk // len(rows))
         for b in range(0, len(weights), step):
-            out[b : b + step] = rows[
-                np.argmax(np.einsum("bk,kn->bn", weights[b : b + step], table), axis=1)
-            ]
+            out[b : b + step] = rows[np.argmax(_product(weights[b : b + step], table), axis=1)]
         return out
 
     def polish(self, weights) -> tuple[np.ndarray, np.ndarray]:
@@ -121,6 +127,14 @@ class FeatureGrid:
         return polish(self.model, values, starts, self.steps, self.v0)
 
 
+def _product(weights: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """weights @ table. Small products by einsum: BLAS threads contend on a few loaded cores
+    and made DE's generations 10x slower there."""
+    if weights.size * table.shape[1] < 2**24:
+        return np.einsum("bk,kn->bn", weights, table)
+    return weights @ table
+
+
 def feature_grid(
     model: FrogModel, grid=GRID, v0: float = 0.0, norm: Normalisation | None = None
 ) -> FeatureGrid:
@@ -132,7 +146,7 @@ def feature_grid(
     fields = stroke_fields(model, trans, rot, phase, v0)
     order = np.argsort(np.abs(phase.ravel()), kind="stable")
     strokes = np.stack([trans.ravel(), rot.ravel(), phase.ravel()], axis=1)[order]
-    flat = {n: np.ravel(fields[n])[order] for n in NAMES}
+    flat = {n: np.ravel(f)[order] for n, f in fields.items()}
     norm = Normalisation.of(flat) if norm is None else norm
     return FeatureGrid(model, float(v0), grid, strokes, norm(flat), norm, grid_steps(model, grid))
 
@@ -161,9 +175,10 @@ def seed_candidates(
 
 @dataclass(frozen=True)
 class Fit:
-    weights: np.ndarray  # (K,) the centre of the region of weights that make `row` optimal
-    row: int  # the grid stroke with the least loss that some weights make optimal
+    weights: np.ndarray  # (K,) on the simplex
+    row: int  # the best grid stroke under them
     grid_loss: float  # its loss
+    grid_best: float  # the least loss of a grid stroke that some weights make optimal
     stroke: np.ndarray  # (3,) the optimal stroke under `weights`, polished on the model
     loss: float  # the polished stroke's loss: the fit's value
     evaluations: int
@@ -171,18 +186,53 @@ class Fit:
 
 
 def fit_weights(grid: FeatureGrid, loss, seeds: dict, seed: int = 0, options=None) -> Fit:
-    """The outer problem: the weights whose optimal stroke has the least `loss(strokes)`
-    ((B, 3) -> (B,)), by `scipy.optimize.differential_evolution` over x in [0, 1]^K,
-    weights = x / sum(x), one vectorised call per generation, on the grid's inner problem.
+    """`fit_many` of one loss."""
+    return fit_many(grid, [loss], seeds, seed, options)[0]
 
-    Inside DE the inner problem is the grid's best stroke among `grid.candidates` (strokes
-    some weight vector makes optimal: a few thousand rows of the grid's tens of thousands);
-    the last population is checked against the whole grid, and DE reruns, with the strokes
+
+def fit_many(grid: FeatureGrid, losses, seeds: dict, seed: int = 0, options=None) -> list[Fit]:
+    """The outer problem for each of `losses`: the weights whose optimal stroke has the
+    least `loss(strokes)` ((B, 3) -> (B,)), by `scipy.optimize.differential_evolution` over
+    x in [0, 1]^K, weights = x / sum(x), one vectorised call per generation, on the grid's
+    inner problem (`search_weights`). Then the inner problem is solved on the model itself
+    (`FeatureGrid.polish`, every loss's finalists in one batch): the finalists are the
+    `FINALISTS` best members of DE's last population and the centre of the weight region of
+    its best grid stroke (`weight_region`); the fit is the finalist whose polished optimum
+    has the least loss."""
+    searches = [search_weights(grid, loss, seeds, seed, options) for loss in losses]
+    strokes, _ = grid.polish(np.vstack([s[0] for s in searches]))
+    fits, start = [], 0
+    for loss, (finalists, on_grid, best_row, evaluations, rounds) in zip(
+        losses, searches, strict=True
+    ):
+        mine = strokes[start : start + len(finalists)]
+        start += len(finalists)
+        values = np.asarray(loss(mine), dtype=float)
+        j = int(np.argmin(values))
+        row = int(grid.optimal_rows(finalists[j])[0])
+        fits.append(
+            Fit(
+                finalists[j],
+                row,
+                float(on_grid[row]),
+                float(on_grid[best_row]),
+                mine[j],
+                float(values[j]),
+                evaluations,
+                rounds,
+            )
+        )
+    return fits
+
+
+def search_weights(grid: FeatureGrid, loss, seeds: dict, seed: int = 0, options=None):
+    """DE on the grid's inner problem: the best grid stroke among `grid.candidates` (strokes
+    some weight vector makes optimal: a few thousand rows of the grid's tens of thousands).
+    The last population is checked against the whole grid, and DE reruns, with the strokes
     the candidates missed, where one of them beats its best (at most `ROUNDS` times).
     `seeds` maps candidate rows to weights that make them optimal; those of the 10 best rows
-    join the initial population, so that DE starts from the best candidate. The weights that
-    make the winning grid stroke optimal form a region (`weight_region`); the fit reports its
-    centre, a canonical member, and the optimal stroke under it polished on the model."""
+    join the initial population, so that DE starts from the best candidate. Returns
+    (finalists (F, K), the loss of every grid stroke, the best row, evaluations, rounds)."""
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
 
@@ -224,18 +274,10 @@ def fit_weights(grid: FeatureGrid, loss, seeds: dict, seed: int = 0, options=Non
         # Rerun only where a stroke the candidates missed beats DE's best.
         if all(on_grid[r] >= res.fun for r in missed) or rounds == ROUNDS:
             break
-    row = int(min(full, key=lambda r: (on_grid[r], r)))
-    weights = weight_region(grid, row, ranges=False).centre
-    stroke = grid.polish(weights)[0][0]
-    return Fit(
-        weights,
-        row,
-        float(on_grid[row]),
-        stroke,
-        float(np.asarray(loss(stroke[None]))[0]),
-        int(evaluations),
-        rounds,
-    )
+    best_row = int(min(full, key=lambda r: (on_grid[r], r)))
+    members = population[np.argsort(on_grid[full], kind="stable")[:FINALISTS]]
+    finalists = np.vstack([weight_region(grid, best_row, ranges=False).centre, members])
+    return finalists, on_grid, best_row, int(evaluations), rounds
 
 
 def options_without_popsize(options: dict) -> dict:

@@ -50,15 +50,14 @@ def features_table(r: dict) -> list[str]:
 def weights_table(r: dict) -> list[str]:
     fit, region, boot = r["fit"], r["fit"]["region"], r["bootstrap"]["weights"]
     lines = [
-        "| weight | fitted | region's centre | region (weights with the same grid optimum) "
+        "| weight | fitted | region (weights with the same grid optimum) "
         "| bootstrap: centre median (95 %) | bootstrap: weights consistent (95 %) |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- |",
     ]
     for name, w in fit["weights"].items():
         b = boot[name]
         lines.append(
-            f"| {name} | {w:.3f} | {region['centre'][name]:.3f} "
-            f"| {_band(region['ranges'][name])} | {b['centre_median']:.3f} "
+            f"| {name} | {w:.3f} | {_band(region['ranges'][name])} | {b['centre_median']:.3f} "
             f"({_band(b['centre_band'])}) | {_band(b['band'])} |"
         )
     return lines
@@ -75,22 +74,24 @@ def ioc_markdown(r: dict) -> list[str]:
         "below, each oriented (costs negated) and scaled to [0, 1] over the grid of strokes "
         f"from rest (low and span of the oriented value), weights on the simplex. Inner problem: "
         f"the best of the {' x '.join(map(str, r['grid']))} grid strokes (start speed "
-        f"{r['start_speed']:g} m/s), polished by Nelder-Mead. Outer problem: scipy's "
+        f"{r['start_speed']:g} m/s). Outer problem: scipy's "
         f"differential evolution (population {de['popsize']} per weight, at most "
         f"{de['maxiter']} generations, seed {de['seed']}) over the weights, on the "
         f"{r['candidates']} grid strokes that some weights make optimal (found by "
-        f"{r['probes']} probes and every fit). The weights that make the winning grid stroke "
-        "optimal form a region (linear programming); the fitted weights are its centre, and "
-        "the optimal stroke under them is polished on the model (compass search). Distances: "
-        "Mahalanobis over (trans, rot, phase) under each frog's s.d.",
+        f"{r['probes']} probes and every fit). Then the inner problem is solved on the model "
+        f"(compass search from the best grid stroke) for the {de['finalists']} best members of "
+        "DE's last population and the centre of the region of weights that make its best grid "
+        "stroke optimal (linear programming); the fit is the one whose polished optimum has "
+        "the least loss. Distances: Mahalanobis over (trans, rot, phase) under each frog's s.d.",
         "",
         *features_table(r),
         "",
         "### Fit on all four frogs",
         "",
         f"Optimal stroke (trans m/s, rot rad/s, phase): {_stroke(fit['optimum'])}; distance per "
-        f"frog {_join(fit['distances'])} (mean {fit['loss']:.2f}; the grid optimum's "
-        f"{fit['grid_optimum_loss']:.2f}); {_agreement(r['agreement_in_sample'])}.",
+        f"frog {_join(fit['distances'])} (mean {fit['loss']:.2f}; on the grid, the fitted "
+        f"weights' best stroke {fit['grid_optimum_loss']:.2f} and the best any weights reach "
+        f"{fit['grid_best_loss']:.2f}); {_agreement(r['agreement_in_sample'])}.",
         "",
         *weights_table(r),
         "",

@@ -21,8 +21,11 @@ BAND = (2.5, 97.5)
 # A perturbed body, as config overrides of the model's: a drag harness and a weighted one.
 # The weight adds inertia, not volume, so the body's added mass (C_amass * m) is kept.
 PERTURBATIONS = {
-    "drag": "body drag coefficient doubled (a drag harness)",
-    "mass": "body mass +20 % (a weighted harness), the body's added mass unchanged",
+    "drag": ("body drag x 2", "body drag coefficient doubled (a drag harness)"),
+    "mass": (
+        "body mass +20 %",
+        "body mass +20 % (a weighted harness), the body's added mass unchanged",
+    ),
 }
 
 
@@ -80,6 +83,7 @@ def _fit_row(fit: ioc.Fit, frogs) -> dict:
         "weights": _weights(fit.weights),
         "optimum": _stroke(fit.stroke),
         "grid_optimum_loss": fit.grid_loss,
+        "grid_best_loss": fit.grid_best,
         "loss": fit.loss,
         "distances": [float(f.distances(fit.stroke)) for f in frogs],
         "z": [_stroke(f.z_scores(fit.stroke)) for f in frogs],
@@ -93,16 +97,11 @@ def fit_set(grid: ioc.FeatureGrid, seeds: dict, frogs, seed: int) -> dict:
     ceiling: the least distance any weights reach)."""
     mean = np.array([f.mean for f in frogs])
     sd = np.array([f.sd for f in frogs])
-
-    def fit(idx):
-        return ioc.fit_weights(grid, frog_loss(mean[idx], sd[idx]), seeds, seed)
-
     n = len(frogs)
-    return {
-        "all": fit(list(range(n))),
-        "lofo": [fit([j for j in range(n) if j != k]) for k in range(n)],
-        "ceiling": [fit([k]) for k in range(n)],
-    }
+    groups = [list(range(n))] + [[j for j in range(n) if j != k] for k in range(n)]
+    groups += [[k] for k in range(n)]
+    fits = ioc.fit_many(grid, [frog_loss(mean[g], sd[g]) for g in groups], seeds, seed)
+    return {"all": fits[0], "lofo": fits[1 : n + 1], "ceiling": fits[n + 1 :]}
 
 
 def _vertex_optima(grid: ioc.FeatureGrid) -> np.ndarray:
@@ -122,7 +121,7 @@ def lofo_table(grid: ioc.FeatureGrid, fits: dict, frogs, singles) -> dict:
     for k, (frog, fit) in enumerate(zip(frogs, fits["lofo"], strict=True)):
         train = [f for j, f in enumerate(frogs) if j != k]
         idx = [j for j in range(len(frogs)) if j != k]
-        near = frog_loss(mean[idx], sd[idx])(strokes) <= fit.grid_loss + NEAR_FIT
+        near = frog_loss(mean[idx], sd[idx])(strokes) <= fit.grid_best + NEAR_FIT
         scores = [np.mean([f.distances(x) for f in train]) for _, x in singles]
         label, optimum = singles[int(np.argmin(scores))]
         predicted.append(fit.stroke)
@@ -271,12 +270,13 @@ def prediction(grid: ioc.FeatureGrid, fit: ioc.Fit, regions: dict, chosen, shape
     unique = sorted({int(r) for r in chosen})
     weights = np.vstack([fit.weights, [regions[r].centre for r in unique]])
     base = grid.polish(weights)[0]
-    for name, meaning in PERTURBATIONS.items():
+    for name, (label, meaning) in PERTURBATIONS.items():
         g = ioc.feature_grid(perturbed(grid.model, name), shape, grid.v0, norm=grid.norm)
         shifts = g.polish(weights)[0] - base
         shift_fit, by_row = shifts[0], dict(zip(unique, shifts[1:], strict=True))
         per_replicate = np.array([by_row[int(r)] for r in chosen])
         out[name] = {
+            "label": label,
             "change": meaning,
             "shift": _stroke(shift_fit),
             "shift_sd": _stroke(shift_fit / sd),
@@ -328,7 +328,7 @@ def run(
         "near_fit": NEAR_FIT,
         "grid": list(grid),
         "probes": ioc.PROBES,
-        "de": {**ioc.DE_OPTIONS, "seed": seed},
+        "de": {**ioc.DE_OPTIONS, "finalists": ioc.FINALISTS, "seed": seed},
         "candidates": len(base.candidates),
         "fit": {**_fit_row(fits["all"], frogs), "region": _region_row(fitted_region)},
         "agreement_in_sample": agreement(fits["all"].stroke[None].repeat(len(frogs), 0), frogs),
