@@ -153,6 +153,7 @@ def test_frog_distances_match_their_z_scores(report):
             ["biology", "--out", "x", "--replicates", "zero"],
             "--replicates: must be an integer (got 'zero')",
         ),
+        (["biology", "--out", "x", "--ioc-replicates", "0"], "--ioc-replicates: must be >= 1"),
     ],
 )
 def test_biology_cli_bad_arguments(argv, message, capsys):

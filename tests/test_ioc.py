@@ -216,3 +216,9 @@ def test_ioc_report_is_reproducible_and_recomputable_from_its_json(ioc_report):
     assert weights.min() >= 0 and weights.sum() == pytest.approx(1.0)
     assert saved["verdict"]["text"] == r["verdict"]["text"]
     assert [row["v0"] for row in r["start_speeds"]["rows"]][0] == 0.0
+
+
+def test_strokes_to_detect_a_shift_by_the_normal_approximation():
+    """n = 2 (1.960 + 0.842)^2 / d^2 per group: 15.7 -> 16 strokes for 1 s.d., 62.8 -> 63
+    for 0.5 s.d.; no count for no shift."""
+    assert ioc_study.strokes_to_detect([1.0, 0.5, 0.0]) == {"trans": 16, "rot": 63, "phase": None}

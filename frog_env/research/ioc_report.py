@@ -207,18 +207,24 @@ def prediction_section(r: dict) -> list[str]:
         "",
         "The fitted objective held fixed (the same weights; features normalised as for the "
         "unchanged body), the optimal stroke of the changed body, minus the unchanged one's. "
-        "Band: 95 % over the bootstrap replicates' weights.",
+        "Band: 95 % over the bootstrap replicates' weights. Strokes to detect it: per "
+        "condition, two groups, two-sided 5 %, 80 % power, at the frogs' mean s.d.",
         "",
         "| change | trans (m/s) | rot (rad/s) | phase | in frog s.d. (trans, rot, phase) "
-        "| optimum under the change |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| strokes to detect it (trans, rot, phase) | optimum under the change |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for p in r["prediction"].values():
         s, b = p["shift"], p["band"]
+        counts = ", ".join(
+            "-" if n is None else str(n) for n in p["strokes_per_condition"].values()
+        )
         lines.append(
             f"| {p['change']} | {s['trans']:+.4f} ({_band(b['trans'], '+.4f')}) "
             f"| {s['rot']:+.3f} ({_band(b['rot'], '+.3f')}) "
             f"| {s['phase']:+.4f} ({_band(b['phase'], '+.4f')}) "
-            f"| {_join(p['shift_sd'].values(), '+.2f')} | {_stroke(p['optimum'])} |"
+            f"| {_join(p['shift_sd'].values(), '+.2f')} "
+            f"| {counts} "
+            f"| {_stroke(p['optimum'])} |"
         )
     return lines

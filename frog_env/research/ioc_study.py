@@ -280,6 +280,7 @@ def prediction(grid: ioc.FeatureGrid, fit: ioc.Fit, regions: dict, chosen, shape
             "change": meaning,
             "shift": _stroke(shift_fit),
             "shift_sd": _stroke(shift_fit / sd),
+            "strokes_per_condition": strokes_to_detect(shift_fit / sd),
             "band": {
                 a: np.percentile(per_replicate[:, k], BAND).tolist()
                 for k, a in enumerate(STROKE_AXES)
@@ -287,6 +288,18 @@ def prediction(grid: ioc.FeatureGrid, fit: ioc.Fit, regions: dict, chosen, shape
             "optimum": _stroke(fit.stroke + shift_fit),
         }
     return out
+
+
+def strokes_to_detect(effect) -> dict:
+    """Strokes per condition (two groups, two-sided 5 %, 80 % power) that would detect a
+    shift of `effect` s.d. per axis: 2 (z_0.975 + z_0.8)^2 / effect^2; None for no shift."""
+    from scipy.stats import norm
+
+    need = 2 * (norm.ppf(0.975) + norm.ppf(0.8)) ** 2
+    return {
+        a: (None if abs(e) < 1e-6 else int(np.ceil(need / e**2)))
+        for a, e in zip(STROKE_AXES, effect, strict=True)
+    }
 
 
 def run(

@@ -106,7 +106,12 @@ def verdict(r: dict) -> dict:
             f"({band['trans'][0]:+.3f} to {band['trans'][1]:+.3f}) in trans, {s['rot']:+.2f} "
             f"rad/s ({band['rot'][0]:+.2f} to {band['rot'][1]:+.2f}) in rot and "
             f"{s['phase']:+.3f} ({band['phase'][0]:+.3f} to {band['phase'][1]:+.3f}) in phase, "
-            f"i.e. {z['trans']:+.2f}, {z['rot']:+.2f} and {z['phase']:+.2f} frog s.d."
+            f"i.e. {z['trans']:+.2f}, {z['rot']:+.2f} and {z['phase']:+.2f} frog s.d"
+            + (
+                f"; about {min(counts)} strokes per condition would detect it."
+                if (counts := [n for n in p["strokes_per_condition"].values() if n])
+                else "."
+            )
         )
     return {
         "text": " ".join(lines),
