@@ -354,7 +354,9 @@ def cmd_biology(args) -> None:
         )
     grid = " x ".join(map(str, args.grid))
     progress.note(
-        f"biology: every objective over the {grid} grid, {args.replicates} replicates ..."
+        f"biology: every objective over the {grid} grid, {args.replicates} replicates"
+        + (", then inverse optimal control" if args.ioc else "")
+        + " ..."
     )
     result = write_report(
         load_model(args.config),
@@ -366,7 +368,6 @@ def cmd_biology(args) -> None:
         ppo=ppo,
         ioc=args.ioc,
         ioc_replicates=args.ioc_replicates,
-        progress=not args.quiet,
     )
     print(
         f"wrote {Path(args.out) / 'biology.md'}, biology.json and figures in "

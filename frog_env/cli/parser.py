@@ -168,7 +168,6 @@ def build_parser() -> argparse.ArgumentParser:
         default=2000,
         help="bootstrap replicates of the fitted weights",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=commands.cmd_biology)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__, objectives
+from .. import __version__, objectives, progress
 from ..io import write_json, write_text
 from ..model import FrogModel
 from .biology_budgets import RHYTHM_GRID, own_power_caps, rhythm_scan
@@ -376,23 +376,18 @@ def write_report(
     ioc: bool = False,
     ioc_replicates: int | None = None,
     ioc_options: dict | None = None,
-    progress: bool = False,
 ) -> dict:
     """The record (`analyse`, and with `ioc` part 1: `ioc_study.run`), then biology.json,
     biology.md and the figures in `out_dir`, rendered from the record alone. `ppo`, if
     given, is called as ppo(scan, out_dir) and its rows are reported as the PPO check
     (`frog_env.agents.biology.ppo_subset`, which `frogswim biology --ppo` hands in).
-    `ioc_options`: further keywords of `ioc_study.run`; `progress`: stage lines on a
-    terminal (tqdm)."""
-    from tqdm import tqdm
-
+    `ioc_options`: further keywords of `ioc_study.run`. A progress bar of the parts on a
+    terminal (`frog_env.progress`)."""
     from . import biology_figures, biology_report, ioc_study
 
     start = time.perf_counter()
     out = Path(out_dir)
-    bar = tqdm(
-        total=3 if ioc else 2, desc="biology", unit="part", disable=None if progress else True
-    )
+    bar = progress.bar(total=3 if ioc else 2, desc="biology", unit="part")
     bar.set_postfix_str("single objectives")
     scan = analyse(model, grid, replicates=replicates, seed=seed, rhythm_grid=rhythm_grid)
     bar.update()
