@@ -248,11 +248,20 @@ def ioc_prediction(r: dict, path: Path) -> None:
     for k, axis in enumerate(AXES):
         ax = fig.add_subplot(1, 3, k + 1)
         for j, p in enumerate(r["prediction"].values()):
-            s, (lo, hi) = p["shift"][axis], p["band"][axis]
-            label = "under the fitted weights, with the 95 % bootstrap band" if j == 0 else None
-            ax.errorbar(j, s, yerr=[[s - lo], [hi - s]], fmt="o", color="k", capsize=3, label=label)
+            first = j == 0
+            ax.vlines(
+                j,
+                *p["band"][axis],
+                color="grey",
+                lw=4,
+                label="95 % bootstrap band" if first else None,
+            )
+            ax.plot(j, p["shift"][axis], "ko", label="under the fitted weights" if first else None)
         ax.axhline(0, color="grey", lw=0.5)
-        ax.set_xticks(range(len(r["prediction"])), [p["label"] for p in r["prediction"].values()])
+        ax.set_xticks(
+            range(len(r["prediction"])),
+            [p["label"].replace(" ", "\n", 1) for p in r["prediction"].values()],
+        )
         ax.set_xlim(-0.5, len(r["prediction"]) - 0.5)
         if k == 0:
             ax.legend(fontsize=7)
