@@ -234,7 +234,6 @@ def test_cross_validation_leaves_each_group_out(model):
         starts=1,
         samples=64,
         draws=16,
-        progress=False,
     )
     (candidate,) = record["candidates"]
     six = {k: v for k, v in PAPER.items() if not k.startswith("deceleration_pct.half_both")}

@@ -106,9 +106,7 @@ def test_calibration_spec_bounds_hold_the_shipped_config(model):
 
 @pytest.mark.slow
 def test_report_lists_every_row(model, tmp_path):
-    reproduce(
-        model, tmp_path, n=5, draws=8, progress=False, calibration_starts=1, calibration_samples=64
-    )
+    reproduce(model, tmp_path, n=5, draws=8, calibration_starts=1, calibration_samples=64)
     text = (tmp_path / "report.md").read_text()
     data = json.loads((tmp_path / "report.json").read_text())
     # The validation table comes first, and holds every row with its verdict.

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import io
+from .. import io, progress
 from ..config import key_reference, shipped_configs
 from ..model import SUMMARY_FIELDS, field_reference, load_model
 
@@ -97,6 +97,7 @@ def cmd_animate(args) -> None:
     _output_file(args.out)
     model = load_model(args.config)
     model.simulate(args.trans, args.rot, args.phase)  # validates the stroke (and its reach)
+    progress.note(f"animate: drawing {args.frames} frames ...")
     save_animation(stroke_frames(model, args.trans, args.rot, args.phase, args.frames), args.out)
     print(f"wrote {args.out} ({args.frames} frames)")
 
@@ -118,10 +119,11 @@ def cmd_sweep(args) -> None:
     _output_folder(args.out)
     phases = _distinct_phases(args.phase)
     model = load_model(args.config)
+    progress.note(f"sweep: {args.n} x {args.n} strokes at {len(phases)} phase(s) ...")
     table = sweeps.sweep(model, n=args.n, phases=phases)
     out = Path(args.out)
     sweeps.write_sweep_csv(out / "sweep.csv", table)
-    for phase in args.phase:
+    for phase in progress.bar(args.phase, desc="maps", unit="phase"):
         for column in figures.MAPS:
             figures.sweep_map(table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase)
     print(f"wrote {out / 'sweep.csv'} ({len(table['peak_velocity'])} strokes) and maps")
@@ -141,7 +143,7 @@ def cmd_calibrate(args) -> None:
         from ..research import calibration_limits, validation
 
         off = [r["id"] for r in validation.table(model)["rows"] if r["verdict"] == "off"]
-        bounds = calibration_limits.row_bounds(model, spec, off, progress=_progress(args))
+        bounds = calibration_limits.row_bounds(model, spec, off)
         bounds["_command"] = "frogswim calibrate --row-bounds" + _argument_text(args)
         io.write_json(args.out, bounds)
         for row, b in bounds.items():
@@ -155,7 +157,6 @@ def cmd_calibrate(args) -> None:
             spec,
             starts=args.starts,
             samples=args.samples,
-            progress=_progress(args),
             workers=args.workers,
             parts=f"{args.out}.parts",
         )
@@ -165,6 +166,7 @@ def cmd_calibrate(args) -> None:
         print(f"wrote {args.out}")
         return
     targets = args.targets or spec.shipped.targets
+    progress.note(f"calibrate: fitting {'the bound' if args.bound else 'the morphology'} ...")
     if args.bound:
         fits = [
             calibration.fit(model, spec, "decisions", o, targets, bound=True, starts=args.starts)
@@ -183,12 +185,6 @@ def cmd_calibrate(args) -> None:
     if args.out:
         io.write_json(args.out, [f.to_dict() for f in fits])
         print(f"wrote {args.out}")
-
-
-def _progress(args) -> bool:
-    import sys
-
-    return not getattr(args, "quiet", False) and sys.stdout.isatty()
 
 
 def _argument_text(args) -> str:
@@ -213,17 +209,11 @@ def cmd_validate(args) -> None:
 
 def cmd_reproduce(args) -> None:
     from ..research.reproduce import reproduce
-
-    _output_folder(args.out)
     from ..research.validation_report import counts_sentence
 
+    _output_folder(args.out)
     report = reproduce(
-        load_model(args.config),
-        args.out,
-        n=args.n,
-        draws=args.draws,
-        config=args.config,
-        progress=_progress(args),
+        load_model(args.config), args.out, n=args.n, draws=args.draws, config=args.config
     )
     print(
         f"wrote {args.out}/report.md, report.json, sweep.csv and figures in "
@@ -232,6 +222,8 @@ def cmd_reproduce(args) -> None:
 
 
 def cmd_train(args) -> None:
+    progress.note(f"train: PPO from {args.config} into {args.out} ...")
+    from frog_env.agents.curves import learning_curve
     from frog_env.agents.train import train
 
     model = train(
@@ -241,11 +233,22 @@ def cmd_train(args) -> None:
         seed=args.seed,
         resume=args.resume,
         overwrite=args.overwrite,
+        progress=progress.enabled(),
     )
+    curve = learning_curve(args.out)
     print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / 'model.zip'}")
+    if curve is not None:
+        print(f"learning curve: {curve}")
+    print(f"TensorBoard logs: tensorboard --logdir {Path(args.out) / 'tensorboard'}")
 
 
 def cmd_evaluate(args) -> None:
+    run = Path(args.run_dir)
+    if not run.is_dir():
+        raise UsageError(f"{run}: no such folder (a run folder of frogswim train --out)")
+    if not (run / "model.zip").is_file():
+        raise UsageError(f"{run} holds no model.zip: is it a finished frogswim train run?")
+    progress.note(f"evaluate {run}: the learned stroke, the grid and gradient optima ...")
     from frog_env.agents.evaluate import evaluate
 
     result = evaluate(args.run_dir)
@@ -256,6 +259,7 @@ def cmd_evaluate(args) -> None:
 
 
 def cmd_sensitivity(args) -> None:
+    progress.note("sensitivity: the torch twin's derivatives of every output ...")
     from ..research import sensitivity
 
     strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
@@ -271,6 +275,7 @@ def cmd_sensitivity(args) -> None:
 
 
 def cmd_optimize(args) -> None:
+    progress.note(f"optimize {args.reward}: gradient ascent from {args.starts} starts ...")
     from ..research import optimize
 
     result = optimize.optimize(args.reward, args.config, args.fixed_phase, args.starts)
@@ -317,6 +322,7 @@ def cmd_warmup(args) -> None:
     from ..compile.jit import cache_in_use, compile_counts
 
     batch = 256  # strokes, past the size from which the threaded kernel runs
+    progress.note("warmup: compiling (or loading) every kernel ...")
     start = time.perf_counter()
     model = load_model()
     model.simulate(0.5, 30.0)
@@ -344,6 +350,7 @@ def cmd_warmup(args) -> None:
 
 
 def cmd_experiment(args) -> None:
+    progress.note(f"experiment {args.config}: trials on Ray Tune ...")
     from frog_env.agents.experiment import run_experiment
 
     summary = run_experiment(args.config, args.out, address=args.address, num_cpus=args.num_cpus)
@@ -364,6 +371,7 @@ def cmd_biology(args) -> None:
     )
     command += " --ppo" if args.ppo else ""
     command += f" --ppo-timesteps {args.ppo_timesteps}" if args.ppo_timesteps else ""
+    command += f" --ioc --ioc-replicates {args.ioc_replicates}" if args.ioc else ""
     ppo = None
     if args.ppo:
         from ..agents.biology import ppo_subset
@@ -371,6 +379,12 @@ def cmd_biology(args) -> None:
         ppo = functools.partial(
             ppo_subset, config=args.config, timesteps=args.ppo_timesteps, seed=args.seed
         )
+    grid = " x ".join(map(str, args.grid))
+    progress.note(
+        f"biology: every objective over the {grid} grid, {args.replicates} replicates"
+        + (", then inverse optimal control" if args.ioc else "")
+        + " ..."
+    )
     result = write_report(
         load_model(args.config),
         args.out,
@@ -379,6 +393,8 @@ def cmd_biology(args) -> None:
         seed=args.seed,
         command=command,
         ppo=ppo,
+        ioc=args.ioc,
+        ioc_replicates=args.ioc_replicates,
     )
     print(
         f"wrote {Path(args.out) / 'biology.md'}, biology.json and figures in "

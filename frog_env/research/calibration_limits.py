@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import progress
 from ..model import FrogModel
 from .calibration import TARGETS, fit_parameters, target_values, with_parameters
 from .predictions import predict
@@ -111,17 +112,14 @@ def row_bounds(
     readings: Sequence[str] | None = None,
     starts: int = 2,
     samples: int = 1024,
-    progress: bool = False,
 ) -> dict[str, Any]:
     """The closest each row of `rows` can come to the paper over the bound's box (the
     calibration box and `bound_parameters`), under each reading: a minimax fit of that row's
     numbers alone, in tolerance units. Each row's smallest error over the readings is the
     bound the equations set on it (docs/calibration.md)."""
-    from tqdm import tqdm
-
     readings = list(readings or spec.readings)
     by_row = {r.id: r for r in published_rows()}
-    bar = tqdm(total=len(rows) * len(readings), desc="row bounds", disable=not progress)
+    bar = progress.bar(total=len(rows) * len(readings), desc="row bounds")
     out = {}
     for row_id in rows:
         row = by_row[row_id]

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import progress
 from ..io import write_json
 from ..model import FrogModel
 from . import calibration, solvers, validation
@@ -180,7 +181,6 @@ def cross_validate(
     starts: int = 4,
     samples: int = 4096,
     draws: int = 500,
-    progress: bool = True,
     workers: int = 1,
     parts: str | Path | None = None,
 ) -> dict[str, Any]:
@@ -191,8 +191,6 @@ def cross_validate(
     as it is done, and from which a rerun with the same settings takes it. Returns the
     JSON-able record: each candidate's out-of-sample errors, its score, its fit to every
     group, and the winner."""
-    from tqdm import tqdm
-
     start = time.perf_counter()
     readings = list(readings or spec.readings)
     folds = list(folds or groups())
@@ -210,13 +208,14 @@ def cross_validate(
 
         with ProcessPoolExecutor(workers) as pool:
             results = pool.map(_task, [tasks[i] for i in todo])
-            for i, result in tqdm(
-                zip(todo, results, strict=True), total=len(todo), disable=not progress
-            ):
+            parts_done = progress.bar(
+                zip(todo, results, strict=True), total=len(todo), desc="cross-validation"
+            )
+            for i, result in parts_done:
                 done[i] = _keep(parts, tasks[i], settings, result)
     else:
         total = sum(len(objectives) * (len(tasks[i][5]) + 1) for i in todo)
-        bar = tqdm(total=total, desc="cross-validation", disable=not progress, unit="fit")
+        bar = progress.bar(total=total, desc="cross-validation", unit="fit")
         for i in todo:
             bar.set_postfix_str(f"{tasks[i][2]}, {tasks[i][3]}")
             done[i] = _keep(parts, tasks[i], settings, _family(*tasks[i], bar.update))

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
+from .. import __version__, progress
 from ..io import write_json
 from ..model import FrogModel
 from . import calibration, calibration_limits, sweeps, validation
@@ -230,7 +230,6 @@ def reproduction_record(
     model: FrogModel,
     n: int = 33,
     draws: int = 500,
-    progress: bool = True,
     calibration_starts: int = 2,
     calibration_samples: int = 1024,
     config: str | None = None,
@@ -239,10 +238,8 @@ def reproduction_record(
     """Everything the report says, as a JSON-able record, and the sweep tables (for the
     CSV files). `calibration_*`: the fits' starting points and minimax samples (fewer than
     `frogswim calibrate`'s 4 and 4096, which reach the same optima here)."""
-    from tqdm import tqdm
-
     start = time.perf_counter()
-    bar = tqdm(total=6, desc="reproduce", disable=not progress, unit="step")
+    bar = progress.bar(total=6, desc="reproduce", unit="step")
     bar.set_postfix_str("validation")
     checked = validation.validate(model, config=config, draws=draws)
     bar.update()
@@ -317,7 +314,6 @@ def reproduce(
     out_dir: str | Path,
     n: int = 33,
     draws: int = 500,
-    progress: bool = True,
     calibration_starts: int = 2,
     calibration_samples: int = 1024,
     config: str | None = None,
@@ -334,7 +330,6 @@ def reproduce(
         model,
         n=n,
         draws=draws,
-        progress=progress,
         calibration_starts=calibration_starts,
         calibration_samples=calibration_samples,
         config=config,
