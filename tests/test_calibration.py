@@ -209,7 +209,10 @@ def test_calibrate_cli_refuses_bad_arguments(capsys):
 def test_an_unreachable_leg_counts_as_infeasible(model):
     """A stroke whose ankle path leaves the leg's reach has no joint work: its work rows
     count `INFEASIBLE_Z` tolerance units off, the rest are computed."""
-    far = model.with_overrides({"stroke": {"lateral_ratio": 1.0, "duration": 0.08}})
+    decisions = read_spec().readings["decisions"].overrides
+    far = model.with_overrides(decisions).with_overrides(
+        {"stroke": {"lateral_ratio": 1.0, "duration": 0.08}}
+    )
     numbers = [n for n in calibration.comparable_numbers() if n.row in ("V9", "T1")]
     values = predictions.predict_batch(far, [], np.zeros((1, 0)), [n.observable for n in numbers])
     z = calibration.z_residuals(numbers, values)[0]
@@ -238,7 +241,13 @@ def test_cross_validation_leaves_each_group_out(model):
     (candidate,) = record["candidates"]
     six = {k: v for k, v in PAPER.items() if not k.startswith("deceleration_pct.half_both")}
     alone = calibration.fit_parameters(
-        model, spec.bounds(), six, objective="minimax", starts=1, samples=64
+        model,
+        spec.bounds(),
+        six,
+        overrides=spec.readings["decisions"].overrides,
+        objective="minimax",
+        starts=1,
+        samples=64,
     )
     held = candidate["out_of_sample"]["T6"]
     assert held["parameters"] == pytest.approx(alone.parameters, rel=1e-9)
@@ -288,6 +297,9 @@ def test_deceleration_floor_of_pure_translation(model):
 
 
 def test_amplitude_scaling_exponents(model):
+    """Under the whole-frog COM velocity (docs/model.md's decision), where the argument of
+    docs/calibration.md is made."""
+    model = model.with_overrides(read_spec().readings["decisions"].overrides)
     s = calibration_limits.amplitude_scaling(model)
     assert s["exponent_needed"] == pytest.approx(np.log(0.35) / np.log(0.5))
     # Added mass alone with no body drag is linear in the amplitudes: v ~ k exactly.

@@ -142,13 +142,19 @@ def cmd_calibrate(args) -> None:
     if args.row_bounds:
         from ..research import calibration_limits, validation
 
-        off = [r["id"] for r in validation.table(model)["rows"] if r["verdict"] == "off"]
-        bounds = calibration_limits.row_bounds(model, spec, off)
+        rows = validation.table(model)["rows"]
+        off = [r["id"] for r in rows if r["verdict"] == "off"]
+        kept = [r["id"] for r in rows if r["verdict"] == "reproduced"]
+        bounds = calibration_limits.row_bounds(model, spec, off, kept)
         bounds["_command"] = "frogswim calibrate --row-bounds" + _argument_text(args)
         io.write_json(args.out, bounds)
         for row, b in bounds.items():
             if not row.startswith("_"):
-                print(f"{row}: smallest error {b['error']:.3f} ({b['closest_reading']})")
+                held = b["with_the_reproduced_rows"]["error"]
+                print(
+                    f"{row}: alone {b['error']:.3f} ({b['closest_reading']}); with the "
+                    f"reproduced rows kept {held:.3f}"
+                )
         print(f"wrote {args.out}")
         return
     if args.cross_validate:

@@ -3,23 +3,29 @@
 # adult male Xenopus laevis (25.5 g, 6.1 cm snout-vent length). docs/calibration.md gives
 # the method and the measured residuals.
 
-# The fit shipped in configs/xenopus.yaml, and why (measured by `frogswim calibrate
-# --objective least_squares` and `--objective minimax`, reading "decisions"):
+# The fit shipped in configs/xenopus.yaml, and why: the candidate (target set, objective,
+# reading) that best predicts the published rows it was not fitted to, by leave-one-row-out
+# cross-validation over every published number (`frogswim calibrate --cross-validate
+# --workers 2 --out frog_env/data/calibration_fits.json`; the whole table in
+# docs/calibration.md). Score: the mean over the 20 comparable rows of each row's
+# out-of-sample error in tolerance units.
 shipped:
-  objective: minimax
+  targets: all
+  objective: least_squares
+  reading: body_velocity
+  score: {mean_error: 0.841, rms_error: 1.118, reproduced: 13, groups: 20}
   reason: >-
-    The seven targets come from the same text with equal standing, and no setting of the
-    five unknowns meets them all (docs/model.md §7), so the fit that keeps every target closest
-    is the one to ship: minimax leaves no target off by more than 12.6 %, least squares
-    leaves the half-amplitude stroke 15.8 % off. Minimax puts none of the five parameters on
-    a bound, so its values are set by the targets, not by the box; least squares puts the
-    frontal area on its upper bound. Its foot length, 3.81 cm, agrees with the one the
-    paper's measured tip speed implies (2.3 m/s at 60 rad/s: 3.83 cm), a number not used in
-    the fit; least squares gives 3.40 cm. Under the default work reading its efficiency map
-    peaks at W_r,max and 53 % of V_t,max, where the paper puts the maximum ("maximum
-    rotational velocity and ~50% maximum translational velocity", not used in the fit);
-    least squares' peaks at 47 rad/s. The published thrust ratios not used in the fit (peak
-    negative / peak positive thrust) do not tell the two apart.
+    Least squares to every published number under the body-point velocity reading predicts
+    the rows it did not see best of the 28 candidates: mean out-of-sample error 0.841
+    tolerance units and 13 of 20 rows reproduced out of sample, against 1.044 and 10 for
+    least squares to the seven targets under the same reading, and 1.109 and 11 for least
+    squares to every number under docs/model.md's decisions (minimax to the seven targets
+    under the decisions: 1.417 and 8). Under the whole-frog COM velocity no fit meets both
+    the pure-translation stroke (T3) and the share of rotation in peak velocity (V8) out of
+    sample (least squares to every number: 1.16 and 1.23 tolerance units); under the
+    body-point velocity it meets both (0.08 and 0.82). Minimax does worse out of sample in
+    every reading: it spends the fit on the rows no setting reaches (V4, V12, docs/calibration.md),
+    which pull every other row.
 
 # Fitted by `frogswim calibrate`: the morphology the paper does not give.
 parameters:
@@ -82,10 +88,13 @@ free_foot_drag_parameters:
       about as wide as it is long (docs/model.md §3.1)
 
 # The readings fitted side by side (config overrides of each; `<reading>_parameters` holds
-# the parameters a reading frees as well). docs/model.md §3-5 and docs/calibration.md give
-# each one's reason.
+# the parameters a reading frees as well). docs/model.md §7.1 gives each one's reason.
+# `decisions` sets every switch to docs/model.md's decision, and each other reading is
+# decisions with its own switches over them, whatever the configuration fitted holds.
 readings:
-  decisions: {}
+  decisions:
+    readings: {velocity_reference: com, eq1_feet: per_foot, widths: half, work: absolute}
+    leg: {segment_inertia: textbook}
   body_velocity: {readings: {velocity_reference: body}}
   lateral: {}
   both_feet_full_widths: {readings: {eq1_feet: both_feet, widths: full}}

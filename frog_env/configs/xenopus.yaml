@@ -8,25 +8,26 @@ fluid:
 body:
   mass: 0.0255                 # 25.5 g, mean adult male (docs/model.md §1.1)
   length: 0.061                # 6.1 cm snout-vent length, likewise
-  # Calibrated (frogswim calibrate --objective minimax, reading "decisions"; bounds and the
-  # choice of objective in configs/calibration.yaml): 4.05 cm^2, e.g. an ellipse of 2.6 x 2.0 cm.
-  frontal_area: 4.0514e-4
+  # Calibrated (configs/calibration.yaml's shipped fit: least squares to every number the
+  # paper prints, reading body_velocity, chosen by cross-validation; docs/calibration.md):
+  # 2.03 cm^2, e.g. an ellipse of 2.0 x 1.3 cm, near the box's lower end (2 cm^2).
+  frontal_area: 2.03028e-4
   drag_coefficient: 0.14       # C_D,body (docs/model.md §1.1)
   added_mass_coefficient: 0.2  # C_amass (docs/model.md §1.1)
 
 foot:
   # Half-widths (mid-axis to edge, docs/model.md §1.3 decision) of the webbed foot, and its length:
-  # calibrated (frogswim calibrate --objective minimax). A 6.7 mm wide heel, a 2.8 cm web at
-  # the toe tips and 3.8 cm of foot (the measured tip speed 2.3 m/s at 60 rad/s gives 3.83 cm).
-  base_half_width: 0.0033632
-  tip_half_width: 0.014023
-  length: 0.038138
+  # calibrated (the shipped fit, as frontal_area). A 2.0 mm wide heel, a 3.1 cm web at the toe
+  # tips and 3.1 cm of foot (the measured tip speed 2.3 m/s at 60 rad/s would give 3.83 cm).
+  base_half_width: 0.00100938
+  tip_half_width: 0.0156754
+  length: 0.0313240
   drag_coefficient: 2.0        # C_D of a flat plate, top of the paper's 1.1-2.0 range
 
 stroke:
-  # Calibrated (frogswim calibrate --objective minimax): 40.7 ms. At V_t,max the foot travels
-  # A_t = 2 t V_t / pi = 2.1 cm aft, and at W_r,max it turns A_r = 2 t W_r / pi = 89 deg.
-  duration: 0.040687
+  # Calibrated (the shipped fit): 48.0 ms. At V_t,max the foot travels A_t = 2 t V_t / pi
+  # = 2.4 cm aft, and at W_r,max it turns A_r = 2 t W_r / pi = 105 deg.
+  duration: 0.0480082
   max_translational_velocity: 0.8   # V_t,max, the largest measured in live frogs (docs/model.md §2.6)
   max_rotational_velocity: 60.0     # W_r,max, likewise
   lateral_ratio: 0.0                # lambda = v_l / v_t (docs/model.md §2.5 decision: 0, as the paper)
@@ -53,9 +54,10 @@ leg:
   segment_inertia: textbook
 
 readings:
-  # Where the paper is open (docs/model.md). Defaults are its decisions; `frogswim
-  # calibrate` fits the alternatives side by side.
-  velocity_reference: com   # com: the forward model's whole-frog COM | body: a point on the body
+  # Where the paper is open (docs/model.md). `frogswim calibrate` fits the alternatives side
+  # by side; the velocity reading is the shipped fit's (body_velocity, chosen by
+  # cross-validation: docs/calibration.md), the others docs/model.md's decisions.
+  velocity_reference: body  # com: the forward model's whole-frog COM | body: a point on the body
   eq1_feet: per_foot        # per_foot: Eq. 1 is one foot's, doubled | both_feet: not doubled
   widths: half              # half: Eq. 1-2 take the half-widths | full: they take 2x (full widths)
   work: absolute            # absolute: |net force| and |joint power| (docs/model.md §5.5) | net: signed

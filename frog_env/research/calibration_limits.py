@@ -12,9 +12,16 @@ import numpy as np
 
 from .. import progress
 from ..model import FrogModel
-from .calibration import TARGETS, fit_parameters, target_values, with_parameters
+from .calibration import (
+    TARGETS,
+    fit_parameters,
+    residual_function,
+    target_values,
+    with_parameters,
+)
 from .predictions import predict
 from .published import published_rows
+from .solvers import Residuals
 from .validation import number_entry
 
 # The half-amplitude target of docs/model.md §7: 35 % of the map maximum.
@@ -105,52 +112,82 @@ def _name(row: str) -> str:
     return next(t.name for t in TARGETS if t.row == row)
 
 
+HELD = 100.0  # weight of a held number's excess over its tolerance
+
+
+def _bound_fit(model, spec, reading, numbers, kept, starts, samples, label):
+    """Minimax over the bound's box of `numbers`' |z|, with every number of `kept` held
+    within its tolerance (each counts only by how far it leaves it, a hundred-fold: at the
+    optimum none leaves it by more than a hundredth of the row's error)."""
+    box, overrides = spec.bounds(reading, bound=True), spec.readings[reading].overrides
+    fn = residual_function(model, box, None, [*numbers, *kept], overrides)
+    k = len(numbers)
+
+    def held(U):
+        R = fn(U)
+        R[:, k:] = np.sign(R[:, k:]) * np.maximum(np.abs(R[:, k:]) - 1.0, 0.0) * HELD
+        return R
+
+    fit = fit_parameters(
+        model,
+        box,
+        numbers=[*numbers, *kept],
+        overrides=overrides,
+        reading=reading,
+        objective="minimax",
+        starts=starts,
+        samples=samples,
+        label=label,
+        residuals=Residuals(held),
+    )
+    fitted = with_parameters(model, overrides, list(fit.parameters), fit.parameters.values())
+    values = predict(fitted)
+    entries = [number_entry(n, values[n.observable]) for n in numbers]
+    return {
+        "error": max(abs(n["z"]) for n in entries),
+        "numbers": {n["observable"]: {"model": n["model"], "z": n["z"]} for n in entries},
+        "kept_worst": max(
+            (abs(number_entry(n, values[n.observable])["z"]) for n in kept), default=0.0
+        ),
+        "parameters": fit.parameters,
+        "on_bound": fit.on_bound,
+    }
+
+
 def row_bounds(
     model: FrogModel,
     spec,
     rows: Sequence[str],
+    kept_rows: Sequence[str] = (),
     readings: Sequence[str] | None = None,
     starts: int = 2,
     samples: int = 1024,
 ) -> dict[str, Any]:
     """The closest each row of `rows` can come to the paper over the bound's box (the
-    calibration box and `bound_parameters`), under each reading: a minimax fit of that row's
-    numbers alone, in tolerance units. Each row's smallest error over the readings is the
-    bound the equations set on it (docs/calibration.md)."""
+    calibration box and `bound_parameters`), in tolerance units, by minimax: alone, under
+    each reading; and under the shipped reading with every row of `kept_rows` (those the
+    shipped fit reproduces) held within its tolerance (docs/calibration.md)."""
     readings = list(readings or spec.readings)
     by_row = {r.id: r for r in published_rows()}
-    bar = progress.bar(total=len(rows) * len(readings), desc="row bounds")
+    kept = [n for r in kept_rows for n in by_row[r].numbers]
+    bar = progress.bar(total=len(rows) * (len(readings) + 1), desc="row bounds")
     out = {}
     for row_id in rows:
-        row = by_row[row_id]
-        entry = {}
+        numbers = list(by_row[row_id].numbers)
+        alone = {}
         for reading in readings:
-            box = spec.bounds(reading, bound=True)
-            fit = fit_parameters(
-                model,
-                box,
-                numbers=row.numbers,
-                overrides=spec.readings[reading].overrides,
-                reading=reading,
-                objective="minimax",
-                starts=starts,
-                samples=samples,
-                label=row_id,
-            )
-            fitted = with_parameters(
-                model, fit.overrides, list(fit.parameters), fit.parameters.values()
-            )
-            values = predict(fitted)
-            numbers = [number_entry(n, values[n.observable]) for n in row.numbers]
-            entry[reading] = {
-                "error": max(abs(n["z"]) for n in numbers),
-                "numbers": {n["observable"]: {"model": n["model"], "z": n["z"]} for n in numbers},
-                "parameters": fit.parameters,
-                "on_bound": fit.on_bound,
-            }
+            alone[reading] = _bound_fit(model, spec, reading, numbers, [], starts, samples, row_id)
             bar.update()
-        best = min(entry, key=lambda r: entry[r]["error"])
-        out[row_id] = {"readings": entry, "closest_reading": best, "error": entry[best]["error"]}
+        best = min(alone, key=lambda r: alone[r]["error"])
+        shipped = spec.shipped.reading
+        held = _bound_fit(model, spec, shipped, numbers, kept, starts, samples, row_id)
+        out[row_id] = {
+            "readings": alone,
+            "closest_reading": best,
+            "error": alone[best]["error"],
+            "with_the_reproduced_rows": held | {"reading": shipped},
+        }
+        bar.update()
     bar.close()
     return out
 

@@ -138,11 +138,24 @@ def _shipped(entry, where: str, readings) -> Shipped:
     )
 
 
+def _merged(base: dict, over: dict) -> dict:
+    """`over`'s config overrides over `base`'s, section by section."""
+    if not isinstance(over, dict):
+        return over
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in base.items()}
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = out[key] | value
+        else:
+            out[key] = value
+    return out
+
+
 def read_spec(path: str | Path | None = None) -> CalibrationSpec:
     """configs/calibration.yaml (or `path`), checked: `parameters` and `bound_parameters` (each
     key a config key with `bounds: [low, high]` and a reason), `readings` (each a valid
-    config override; `<reading>_parameters`, if present, the parameters it frees as well)
-    and `shipped`."""
+    config override, merged over `decisions`'; `<reading>_parameters`, if present, the
+    parameters it frees as well) and `shipped`."""
     path = str(path or shipped_configs()["calibration"])
     data = read_yaml(path, "calibration spec")
     if data is None:
@@ -165,20 +178,22 @@ def read_spec(path: str | Path | None = None) -> CalibrationSpec:
         if "bound_parameters" in data
         else {}
     )
+    if "decisions" not in data["readings"]:
+        raise ConfigError(f"{path}: readings must hold decisions (docs/model.md's own)")
+    decisions = data["readings"]["decisions"] or {}
     readings = {}
-    for name, overrides in data["readings"].items():
+    for name, own in data["readings"].items():
+        overrides = _merged(decisions, own or {})
         try:
-            load_config(overrides or {})
+            load_config(overrides)
         except ConfigError as exc:
             raise ConfigError(f"{path}: readings.{name}: {exc}") from None
         extra = f"{name}_parameters"
         freed = _bounds(extra, data[extra], path, defaults) if extra in data else {}
-        readings[str(name)] = Reading(str(name), dict(overrides or {}), freed)
+        readings[str(name)] = Reading(str(name), overrides, freed)
     for group in groups:
         if group.removesuffix("_parameters") not in readings:
             raise ConfigError(f"{path}: {group} names no reading of readings")
-    if "decisions" not in readings:
-        raise ConfigError(f"{path}: readings must hold decisions (docs/model.md's own)")
     return CalibrationSpec(
         path=path,
         shipped=_shipped(data.get("shipped"), path, readings),

@@ -180,6 +180,23 @@ _PER_STROKE = {
 }
 
 
+# The summaries each per-stroke observable reads (the rest read the one of their name).
+_READS = {
+    "peak_velocity_pct_of_max": ("peak_velocity",),
+    "glide_velocity_pct_of_max": ("glide_velocity",),
+    "negative_to_positive_thrust_pct": ("peak_thrust", "peak_negative_thrust"),
+    "positive_to_negative_thrust": ("peak_thrust", "peak_negative_thrust"),
+    "added_mass_to_drag_thrust": ("peak_added_mass_thrust", "peak_drag_thrust"),
+}
+
+
+def _reads(name: str, field: str) -> bool:
+    quantity, _, stroke = name.partition(".")
+    if quantity == "frogs":
+        return field == stroke
+    return field in _READS.get(quantity, (quantity,))
+
+
 def _from_summaries(s, grid, map_n: int, wanted) -> dict[str, np.ndarray]:
     """The observables `wanted` but the C_D study's, from the batch's summaries (N, strokes)."""
     k, f = len(STROKES), len(_frog_strokes())
@@ -236,6 +253,8 @@ def predict_batch(
     map_n = map_n if on_map else 0
     grid = stroke_grid(model, map_n)
     fields = SUMMARIES + (WORK_COLUMNS if work else ())
+    if not on_map:  # the named strokes' and frogs' observables name what they read
+        fields = tuple(f for f in fields if any(_reads(n, f) for n in observables))
     summaries = simulate_many(model, keys, X, *grid, fields, work=work)
     out = _from_summaries(summaries, grid, map_n, observables)
     if cd:

@@ -180,7 +180,7 @@ def calibration_report(
         "scaling_exponent_at_bound": {
             objective: calibration_limits.amplitude_scaling(
                 calibration.with_parameters(
-                    model, {}, list(fit.parameters), fit.parameters.values()
+                    model, fit.overrides, list(fit.parameters), fit.parameters.values()
                 )
             )["exponent"]
             for objective, fit in bound.items()
@@ -197,14 +197,18 @@ def row_bounds_record() -> dict | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
-def elasticity_table(model: FrogModel, sampled: dict) -> dict | None:
+def elasticity_table(model: FrogModel, sampled: dict) -> dict:
     """The torch twin's elasticities of the paper's strokes (`frogswim sensitivity`), checked
-    against the sampled C_D study; None without torch installed."""
+    against the sampled C_D study; {"unavailable": why} without torch installed or for a
+    configuration the twin does not model."""
     if importlib.util.find_spec("torch") is None:
-        return None
+        return {"unavailable": "the torch twin needs `pip install 'frog_env[agents]'`"}
     from .sensitivity import sensitivity_table
 
-    return sensitivity_table(model.config, sampled=sampled)
+    try:
+        return sensitivity_table(model.config, sampled=sampled)
+    except ValueError as exc:  # a reading the twin refuses, in its own words
+        return {"unavailable": f"the torch twin refuses this configuration: {exc}"}
 
 
 def figure_data(model: FrogModel, tables: dict, n: int) -> dict:

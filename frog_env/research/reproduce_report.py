@@ -113,8 +113,8 @@ def sensitivity_markdown(r: dict) -> list[str]:
             f"| {pv['mean']:.4g} | {pv['sd']:.2g} | {pv['cv_pct']:.1f} % |"
         )
     lines += ["", "## Elasticities of every output to every parameter", ""]
-    if r["elasticities"] is None:
-        lines.append("Not computed: the torch twin needs `pip install 'frog_env[agents]'`.")
+    if "unavailable" in r["elasticities"]:
+        lines.append(f"Not computed: {r['elasticities']['unavailable']}.")
     else:
         from .sensitivity import sensitivity_markdown as elasticities
 
@@ -218,7 +218,7 @@ def write_figures(r: dict, out: Path) -> None:
                 )
     for name, series in f["series"].items():
         figures.stroke_series(series, name.replace("_", " "), out / f"stroke_{name}.png")
-    if r["elasticities"] is not None:
+    if "unavailable" not in r["elasticities"]:
         from .sensitivity import sensitivity_figure
 
         sensitivity_figure(r["elasticities"], out / "sensitivity.png")

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..model import FrogModel
 from .batch import with_values
+from .calibration_spec import read_spec
 from .predictions import predict
 from .published import PublishedRow, published_rows
 from .sweeps import DRAG_MEANINGS, drag_coefficient_sensitivity
@@ -138,8 +139,10 @@ def drag_meanings(model: FrogModel, draws: int = 500) -> dict[str, Any]:
 
 
 def fit_model(model: FrogModel, entry: dict) -> FrogModel:
-    """`model` under a recorded fit: its reading's overrides, then its parameters."""
-    base = model.with_overrides(entry["overrides"]) if entry["overrides"] else model
+    """`model` under a recorded fit: docs/model.md's decisions (configs/calibration.yaml's
+    `decisions` reading), its reading's overrides over them, then its parameters."""
+    decisions = read_spec().readings["decisions"].overrides
+    base = model.with_overrides(decisions).with_overrides(entry["overrides"])
     return with_values(base, list(entry["parameters"]), list(entry["parameters"].values()))
 
 
