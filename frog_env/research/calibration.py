@@ -25,7 +25,7 @@ from .predictions import predict_batch
 # this many tolerance units off: such vectors lie outside the reading's feasible set.
 INFEASIBLE_Z = validation.UNDEFINED_Z
 # The map of a fit over every number: 9 x 9 holds the named strokes (0, 0.5 and 1 of each
-# maximum) and puts the PLS shares within 0.6 points of the 33 x 33 map's at the fits
+# maximum) and puts the PLS shares within 1 point of the 33 x 33 map's at the fits
 # (docs/calibration.md).
 FIT_MAP_N = 9
 

@@ -160,9 +160,17 @@ def calibration_markdown(c: dict) -> list[str]:
     return lines
 
 
+def _values(numbers: dict) -> str:
+    def shown(v):
+        return "undefined" if v is None else f"{v if isinstance(v, float) else max(v):.3g}"
+
+    return "; ".join(f"`{k}` {shown(v['model'])}" for k, v in numbers.items())
+
+
 def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
     """Each row the configuration leaves off: the closest the equations get to it over the
-    bound's box under each reading (docs/calibration.md gives the reasons)."""
+    bound's box, alone under each reading and with the rows the configuration reproduces
+    held within tolerance (docs/calibration.md gives the reasons)."""
     lines = ["", "## How close each row still off can come (`frogswim calibrate --row-bounds`)", ""]
     off = [r for r in rows if r["verdict"] == "off"]
     if not off:
@@ -170,13 +178,15 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
     if bounds is None:
         return lines + ["No record of the row bounds is shipped."]
     lines += [
-        "Each row alone, fitted by minimax over the bound's box (the calibration box with "
-        "body mass, the foot and body drag coefficients and the body's added-mass "
-        "coefficient free), under each reading: its smallest error in tolerance units "
-        "(at most 1 would reproduce it), with the closest reading and the model's values "
-        "there. Why no setting gets nearer: docs/calibration.md.",
+        "Each row fitted by minimax over the bound's box (the calibration box with body mass, "
+        "the foot and body drag coefficients and the body's added-mass coefficient free): "
+        "alone, under each reading (its smallest error and where), and under the shipped "
+        "reading with every row the configuration reproduces held within its tolerance. "
+        "Errors in tolerance units: at most 1 reproduces the row. Why no setting gets "
+        "nearer: docs/calibration.md.",
         "",
-        "| row | error at the configuration | smallest error | under | the model there |",
+        "| row | error here | alone: smallest error, under | with the reproduced rows held: "
+        "error | the model there |",
         "| --- | --- | --- | --- | --- |",
     ]
     for row in off:
@@ -184,14 +194,10 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
         if b is None:
             lines.append(f"| {row['id']} | {row['error']:.2f} | not recorded | | |")
             continue
-        best = b["readings"][b["closest_reading"]]
-        values = "; ".join(
-            f"`{k}` {v['model'] if isinstance(v['model'], float) else max(v['model']):.3g}"
-            for k, v in best["numbers"].items()
-        )
+        held = b["with_the_reproduced_rows"]
         lines.append(
-            f"| {row['id']} | {row['error']:.2f} | {b['error']:.2f} | {b['closest_reading']} "
-            f"| {values} |"
+            f"| {row['id']} | {row['error']:.2f} | {b['error']:.2f}, {b['closest_reading']} "
+            f"| {held['error']:.2f} | {_values(held['numbers'])} |"
         )
     return lines
 

@@ -178,6 +178,11 @@ def read_spec(path: str | Path | None = None) -> CalibrationSpec:
         if "bound_parameters" in data
         else {}
     )
+    for name, own in data["readings"].items():
+        try:
+            load_config(own or {})
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: readings.{name}: {exc}") from None
     if "decisions" not in data["readings"]:
         raise ConfigError(f"{path}: readings must hold decisions (docs/model.md's own)")
     decisions = data["readings"]["decisions"] or {}
@@ -187,7 +192,7 @@ def read_spec(path: str | Path | None = None) -> CalibrationSpec:
         try:
             load_config(overrides)
         except ConfigError as exc:
-            raise ConfigError(f"{path}: readings.{name}: {exc}") from None
+            raise ConfigError(f"{path}: readings.{name} over decisions: {exc}") from None
         extra = f"{name}_parameters"
         freed = _bounds(extra, data[extra], path, defaults) if extra in data else {}
         readings[str(name)] = Reading(str(name), overrides, freed)
