@@ -23,9 +23,10 @@ shipped:
     under the decisions: 1.417 and 8). Under the whole-frog COM velocity no fit meets both
     the pure-translation stroke (T3) and the share of rotation in peak velocity (V8) out of
     sample (least squares to every number: 1.16 and 1.23 tolerance units); under the
-    body-point velocity it meets both (0.08 and 0.82). Minimax does worse out of sample in
-    every reading: it spends the fit on the rows no setting reaches (V4, V12, docs/calibration.md),
-    which pull every other row.
+    body-point velocity it meets both (0.08 and 0.82). Minimax does worse out of sample than
+    least squares for 11 of the 14 target sets and readings: it spends the fit on the rows
+    no setting reaches together with the rest (V4, V12, docs/calibration.md), which pull
+    every other row.
 
 # Fitted by `frogswim calibrate`: the morphology the paper does not give.
 parameters:
