@@ -108,6 +108,7 @@ def test_max_location_is_exact_for_a_parabola():
     assert trans[0] == pytest.approx(37.0) and rot[0] == 100.0
 
 
+@pytest.mark.slow
 def test_validate_command_writes_the_table(tmp_path, capsys):
     assert main(["validate", "--json", "--out", str(tmp_path)]) == 0
     printed = json.loads(capsys.readouterr().out)
