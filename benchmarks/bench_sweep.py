@@ -5,7 +5,12 @@ The baseline integrates the same compiled right-hand side (`frog_env.kernel.dyna
 locates the peak with an event on dv/dt = 0, so the ratio measures the batched fixed-step
 integrator, not numpy against numba. Both are checked to agree to 1e-5.
 
-    python benchmarks/bench_sweep.py [--n 33] [--repeats 15]
+Then a population: `--population` random strokes (10^5) whose foot length, foot drag
+coefficient and body mass are each stroke's own (`simulate(..., params=...)`), against the
+same strokes with the model's shared parameters, in interleaved rounds (medians). Target:
+<= 1.5x.
+
+    python benchmarks/bench_sweep.py [--n 33] [--repeats 15] [--population 100000]
 """
 
 import argparse
@@ -36,10 +41,41 @@ def time_batched(model, trans, rot, repeats):
     return statistics.median(times), res
 
 
+def time_population(model, n, rounds=7):
+    """Median seconds of one batched call over n random strokes with shared parameters and
+    with three of each stroke's own, in interleaved rounds; and every round's ratio."""
+    rng = np.random.default_rng(0)
+    s = model.config.stroke
+    strokes = (
+        rng.uniform(0.0, s.max_translational_velocity, n),
+        rng.uniform(0.0, s.max_rotational_velocity, n),
+    )
+    params = {
+        "foot.length": model.config.foot.length * rng.uniform(0.8, 1.25, n),
+        "foot.drag_coefficient": rng.uniform(1.1, 2.0, n),
+        "body.mass": model.config.body.mass * rng.uniform(0.8, 1.25, n),
+    }
+    runs = {
+        "shared": lambda: model.simulate(*strokes, series=False, work=False),
+        "own": lambda: model.simulate(*strokes, series=False, work=False, params=params),
+    }
+    for run in runs.values():  # compile (or load numba's cache) outside the timing
+        run()
+    times = {name: [] for name in runs}
+    for _ in range(rounds):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            run()
+            times[name].append(time.perf_counter() - start)
+    ratios = sorted(o / sh for o, sh in zip(times["own"], times["shared"], strict=True))
+    return statistics.median(times["shared"]), statistics.median(times["own"]), ratios
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=33)
     parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--population", type=int, default=100_000)
     args = parser.parse_args()
     model = frog_env.load_model()
     trans, rot = sweep_grid(model, args.n)
@@ -65,6 +101,14 @@ def main():
         f"worst relative error  : peak {worst('peak_velocity'):.1e}, "
         f"glide {worst('glide_velocity'):.1e}  (target <= 1e-5)"
     )
+    if args.population:
+        shared, own, ratios = time_population(model, args.population)
+        print(
+            f"{args.population} strokes, own foot length, foot C_D and body mass: "
+            f"{own * 1e3:.1f} ms against {shared * 1e3:.1f} ms shared = {own / shared:.2f}x "
+            f"(medians of 7 interleaved rounds; per-round {ratios[0]:.2f}x to {ratios[-1]:.2f}x)"
+            f"  (target <= 1.5x)"
+        )
 
 
 if __name__ == "__main__":

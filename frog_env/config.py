@@ -21,6 +21,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 
@@ -208,6 +209,74 @@ _SECTION_TYPES = {
     "readings": Readings,
     "numerics": Numerics,
 }
+
+
+# The sections whose numbers are physical: a batch of strokes may give each stroke its own
+# (`FrogModel.simulate(..., params=...)`). Readings and numerics hold for a whole model.
+PHYSICAL_SECTIONS = ("fluid", "body", "foot", "stroke", "leg")
+
+
+@functools.cache
+def physical_keys() -> dict[str, dataclasses.Field]:
+    """Every physical key ("foot.length": the numbers of `PHYSICAL_SECTIONS`), with its
+    field, whose metadata hold its rule and meaning."""
+    return {
+        f"{name}.{f.name}": f
+        for name in PHYSICAL_SECTIONS
+        for f in dataclasses.fields(_SECTION_TYPES[name])
+        if "rule" in f.metadata
+    }
+
+
+def physical_values(config: Config) -> dict[str, float]:
+    """The value of every physical key in `config`."""
+    return {
+        key: getattr(getattr(config, key.partition(".")[0]), key.partition(".")[2])
+        for key in physical_keys()
+    }
+
+
+def _at(index: tuple) -> str:
+    return f"[{', '.join(str(int(i)) for i in index)}]" if index else ""
+
+
+def checked_values(key: str, values: Any) -> np.ndarray:
+    """`values` of the physical key `key`, a number or an array of them, as a float array,
+    each checked against the key's rule as a config value is: a `ConfigError` naming the key
+    and the index of the first that breaks it, e.g. ``foot.length[3] must be > 0 (got
+    -0.01)``."""
+    known = physical_keys()
+    if key not in known:
+        section = key.partition(".")[0]
+        if key in _per_model_keys():
+            raise ConfigError(
+                f"{key} holds for a whole model, not per stroke: make a model with it "
+                f"(load_model({{{section!r}: ...}}) or model.with_overrides)"
+            )
+        raise ConfigError(
+            f"unknown physical key {key!r} (the numbers of the "
+            f"{', '.join(PHYSICAL_SECTIONS)} sections: {', '.join(known)})"
+        )
+    array = None if isinstance(values, (bool, np.bool_)) else np.asarray(values)
+    if array is None or array.dtype.kind not in "iuf":
+        raise ConfigError(f"{key} must be a number or an array of numbers (got {shown(values)})")
+    array = array.astype(float)
+    rule = known[key].metadata["rule"]
+    for test, text in ((np.isfinite, "finite"), (rule, _RULE_TEXT[rule])):
+        bad = ~np.broadcast_to(np.asarray(test(array), dtype=bool), array.shape)
+        if bad.any():
+            index = np.unravel_index(int(np.argmax(bad)), array.shape)
+            raise ConfigError(f"{key}{_at(index)} must be {text} (got {float(array[index])!r})")
+    return array
+
+
+@functools.cache
+def _per_model_keys() -> frozenset[str]:
+    return frozenset(
+        f"{section.name}.{f.name}"
+        for section in dataclasses.fields(Config)
+        for f in dataclasses.fields(_SECTION_TYPES[section.name])
+    ) - set(physical_keys())
 
 
 def default_config_path() -> Path:

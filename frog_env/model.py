@@ -29,15 +29,26 @@ from typing import Any
 import numpy as np
 
 from .compile.jit import njit
-from .config import Config, load_config
+from .config import Config, load_config, physical_values
 from .kernel import dynamics, fields, integrator
 from .kernel.dynamics import Parameters
 from .kernel.fields import SUMMARY_FIELDS
 from .kernel.reference import ReferenceResult, reference_stroke
 from .physics import kinematics
 from .physics import leg as physics_leg
-from .physics.leg import LegParameters, cylinder_inertia
-from .strokes import SERIES_FIELDS, WORK_FIELDS, StrokeResult, derived_series, stroke_inputs
+from .physics.leg import LegParameters
+from .strokes import (
+    SERIES_FIELDS,
+    WORK_FIELDS,
+    StrokeParameters,
+    StrokeResult,
+    derived_series,
+    index_text,
+    kernel_parameters,
+    leg_parameters,
+    parameter_arrays,
+    stroke_inputs,
+)
 
 glide = njit(dynamics.glide)  # (velocity at the end, distance) of a passive glide, elementwise
 
@@ -50,6 +61,7 @@ __all__ = [
     "SERIES_FIELDS",
     "Parameters",
     "LegParameters",
+    "StrokeParameters",
     "glide",
     "load_model",
     "OPERATING_RANGE",
@@ -73,25 +85,9 @@ class FrogModel:
 
     def __init__(self, config: Config):
         self.config = config
-        readings = config.readings
-        width = 2.0 if readings.widths == "full" else 1.0  # the widths Eq. 1-2 are given
-        self.params = Parameters(
-            density=config.fluid.density,
-            body_mass=config.body.mass,
-            frontal_area=config.body.frontal_area,
-            body_drag_coefficient=config.body.drag_coefficient,
-            body_added_mass_coefficient=config.body.added_mass_coefficient,
-            base_half_width=width * config.foot.base_half_width,
-            tip_half_width=width * config.foot.tip_half_width,
-            foot_length=config.foot.length,
-            foot_drag_coefficient=config.foot.drag_coefficient,
-            duration=config.stroke.duration,
-            lateral_ratio=config.stroke.lateral_ratio,
-            drag_feet=2.0 if readings.eq1_feet == "per_foot" else 1.0,
-            body_reference=readings.velocity_reference == "body",
-            absolute_work=readings.work == "absolute",
-        )
-        self.leg_params = _leg_parameters(config)
+        self._values = physical_values(config)
+        self.params = kernel_parameters(self._values, config.readings)
+        self.leg_params = leg_parameters(self._values, config.leg.segment_inertia)
         self._kernel_params = (tuple(self.params), tuple(self.leg_params))  # fast to dispatch
         self.steps = config.numerics.steps
         self.t = np.linspace(0.0, config.stroke.duration, self.steps + 1)
@@ -104,7 +100,14 @@ class FrogModel:
         return FrogModel(load_config(overrides, base=self.config))
 
     def simulate(
-        self, trans, rot, phase=0.0, v0=0.0, series: bool = True, work: bool = True
+        self,
+        trans,
+        rot,
+        phase=0.0,
+        v0=0.0,
+        series: bool = True,
+        work: bool = True,
+        params: Mapping[str, Any] | None = None,
     ) -> StrokeResult:
         """Simulate power strokes from their peak foot velocities.
 
@@ -116,8 +119,26 @@ class FrogModel:
         ``series=False`` only the summaries are kept (faster for large sweeps and the env);
         ``work=False`` skips the leg's inverse dynamics (docs/model.md §5: joint work, COM work,
         efficiency), which also lifts the requirement that the ankle path stays within reach.
+
+        params: physical parameters of each stroke, by config key (any number of the fluid,
+        body, foot, stroke and leg sections, `config.physical_keys()`), e.g. ``{"foot.length":
+        np.linspace(0.02, 0.04, 5)}``: numbers or arrays that broadcast with the strokes (and
+        widen the batch); the others are this model's. One compiled call for the whole batch;
+        each stroke gives what a model made for its own parameters gives (to rounding), the
+        derived quantities (the widths Eq. 1-2 take under `readings.widths`, the leg's
+        inertias, ...) made from them by the same functions. Each value is checked as in a
+        config file, and the operating range and the leg's reach hold per stroke (the step is
+        each stroke's duration / `numerics.steps`); errors name the key or input and the
+        stroke's index, e.g. ``foot.length[3] must be > 0 (got -0.01)``. The result's `t` is
+        per stroke (batch shape + time axis) where the duration varies, and the given keys
+        are fields of the result (`res["foot.length"]`, batch shape). Readings and numerics
+        hold for the whole model: make another (`with_overrides`) to vary them.
         """
         inputs, shape = stroke_inputs(trans, rot, phase, v0)
+        if params is not None:
+            inputs, shape, own = self._with_parameters(inputs, shape, params)
+            self._check_range(inputs, own)
+            return self._simulate_inputs(inputs, shape, series, work, own)
         (t_low, t_high), (r_low, r_high), (v_low, v_high) = self._bounds
         if not (  # one stroke of floats inside the range (the env's step), or the full check
             shape == ()
@@ -131,44 +152,89 @@ class FrogModel:
             self._check_range(inputs)
         return self._simulate_inputs(inputs, shape, series, work)
 
+    def stroke_parameters(self, params: Mapping[str, Any], shape=None) -> StrokeParameters:
+        """`params` (as `simulate` takes them) checked and made into the kernel's tables, for
+        a batch of `shape` (default: the values' own broadcast shape): what
+        `simulate_batch` takes, made once for many calls (the vector env's population)."""
+        arrays = parameter_arrays(params)
+        own_shape = _broadcast_shape({key: a.shape for key, a in arrays.items()}, "params")
+        if shape is None:
+            shape = own_shape
+        shape = tuple(shape)
+        _broadcast_shape({"params": own_shape, "batch": shape}, "params and the batch", shape)
+        return StrokeParameters(
+            arrays, shape, self._values, self.config.readings, self.config.leg.segment_inertia
+        )
+
+    def _with_parameters(self, inputs, shape, params):
+        """The (4, n) inputs broadcast with `params`, the batch's shape, and its
+        `StrokeParameters`."""
+        arrays = parameter_arrays(params)
+        shapes = {"strokes": shape, **{key: a.shape for key, a in arrays.items()}}
+        batch = _broadcast_shape(shapes, "stroke inputs and params")
+        if batch != shape:
+            aligned = inputs.reshape((4,) + (1,) * (len(batch) - len(shape)) + shape)
+            inputs = np.broadcast_to(aligned, (4, *batch)).reshape(4, -1)
+        own = StrokeParameters(
+            arrays, batch, self._values, self.config.readings, self.config.leg.segment_inertia
+        )
+        return inputs, batch, own
+
     def operating_range(self) -> dict[str, tuple[float, float]]:
         """The validated (low, high) of `trans` (m/s), `rot` (rad/s) and `v0` (m/s) at this
         model's step: `OPERATING_RANGE` over the step, and a rotation amplitude of at most pi
         (docs/numerics.md §8). `simulate` refuses strokes outside it."""
         return {name: limits[:2] for name, limits in self._operating_limits().items()}
 
-    def _operating_limits(self) -> dict[str, tuple[float, float, str, str]]:
-        h = self.config.stroke.duration / self.steps
+    def _operating_limits(self, duration=None) -> dict[str, tuple]:
+        """(low, high, unit, reason) of each input at strokes of `duration` (s; a float or an
+        array of them: the limits then are arrays; default: this model's)."""
+        duration = self.config.stroke.duration if duration is None else duration
+        h = duration / self.steps
         limits = {}
         for name, (low, high, unit, meaning) in OPERATING_RANGE.items():
             reason = (
                 f"{meaning} within [{low:g}, {high:g}] at {self.steps} RK4 steps of "
-                f"{h * 1e3:.4g} ms; raise numerics.steps for larger values"
+                f"{np.max(h) * 1e3:.4g} ms; raise numerics.steps for larger values"
             )
             limits[name] = (low / h, high / h, unit, reason)
         # The foot angle stays within [0, pi] (Eq. 1's plate faces aft) while A_r <= pi;
         # A_r is linear in W_r.
-        broadside = np.pi / kinematics.amplitude(1.0, self.config.stroke.duration)
-        if broadside < limits["rot"][1]:
+        broadside = np.pi / kinematics.amplitude(1.0, duration)
+        if np.any(broadside < limits["rot"][1]):
             limits["rot"] = (
-                0.0,
-                broadside,
+                0.0 * broadside,
+                np.minimum(broadside, limits["rot"][1]),
                 "rad/s",
                 "the rotation amplitude 2 t_ps W_r / pi "
                 "must stay <= pi: the foot angle within [0, pi]",
             )
+        if np.ndim(duration) == 0:
+            limits = {
+                name: (float(lo), float(hi), *rest) for name, (lo, hi, *rest) in limits.items()
+            }
         return limits
 
-    def _check_range(self, inputs: np.ndarray) -> None:
-        """A one-line error naming the first input outside `operating_range`."""
+    def _check_range(self, inputs: np.ndarray, own: StrokeParameters | None = None) -> None:
+        """A one-line error naming the first input outside `operating_range` (with strokes of
+        their own parameters, each stroke's range, and the stroke's index)."""
+        limits, duration = self._limits, None
+        if own is not None and "stroke.duration" in own.given:
+            duration = own.value("stroke.duration")
+            limits = self._operating_limits(duration)
         for row, name in ((0, "trans"), (1, "rot"), (3, "v0")):
-            low, high, unit, reason = self._limits[name]
+            low, high, unit, reason = limits[name]
             values = inputs[row]
             outside = (values < low) | (values > high)
             if outside.any():
+                i = int(np.argmax(outside))
+                where = "" if own is None else index_text(i, own.shape)
+                if np.ndim(duration) == 1:  # this stroke's own range and step
+                    low, high, unit, reason = self._operating_limits(float(duration[i]))[name]
                 raise ValueError(
-                    f"{name}={values[outside][0]:g} {unit} is outside the validated operating "
-                    f"range [{low:.4g}, {high:.4g}] {unit} ({reason}; docs/numerics.md §8)"
+                    f"{name}{where}={values[i]:g} {unit} is outside the validated operating "
+                    f"range [{np.ravel(low)[0]:.4g}, {np.ravel(high)[0]:.4g}] {unit} ({reason}; "
+                    f"docs/numerics.md §8)"
                 )
 
     def simulate_batch(
@@ -178,6 +244,7 @@ class FrogModel:
         phase: np.ndarray,
         v0: np.ndarray,
         work: bool = True,
+        params: StrokeParameters | Mapping[str, Any] | None = None,
     ) -> StrokeResult:
         """`simulate` for callers whose strokes are already valid (the vector env): 1-D
         float64 arrays of one length, finite, |phase| <= 1, inside `operating_range()`.
@@ -185,28 +252,43 @@ class FrogModel:
         the results' finiteness still are), and no time series are kept; the result's batch
         shape is (n,). Read its columns with `StrokeResult.columns()`. Other real dtypes
         and strided views are taken as float64 copies (the compiled kernel reads C-contiguous
-        float64 only)."""
+        float64 only). `params`: the strokes' own parameters, `stroke_parameters(...)` of n
+        strokes (made once, checked once) or a mapping as `simulate` takes (checked each
+        call, made for n strokes); each stroke's operating range is then the caller's to keep.
+        """
         inputs = np.stack((trans, rot, phase, v0)).astype(np.float64, copy=False)
-        return self._simulate_inputs(inputs, trans.shape, False, work)
+        if params is not None and not isinstance(params, StrokeParameters):
+            params = self.stroke_parameters(params, trans.shape)
+        return self._simulate_inputs(inputs, trans.shape, False, work, params)
 
     def _simulate_inputs(
-        self, inputs: np.ndarray, shape: tuple, series: bool, work: bool
+        self,
+        inputs: np.ndarray,
+        shape: tuple,
+        series: bool,
+        work: bool,
+        own: StrokeParameters | None = None,
     ) -> StrokeResult:
-        """`simulate` of validated inputs, a (4, n) float array of (trans, rot, phase, v0)."""
+        """`simulate` of validated inputs, a (4, n) float array of (trans, rot, phase, v0),
+        with the strokes' own parameters `own`, if any."""
+        p_values, lp_values = self._kernel_params if own is None else (own.p_values, own.lp_values)
+        tables = () if own is None or own.shared else (own.table, own.leg_table)
         summary, series_out, non_finite = integrator.integrate_strokes(
             inputs[0],
             inputs[1],
             np.pi * inputs[2],
             inputs[3],
-            *self._kernel_params,
+            p_values,
+            lp_values,
             self.steps,
             series,
             work,
+            *tables,
         )
         if work or self.params.body_reference:
-            self._check_reach(inputs)
+            self._check_reach(inputs, own)
         if non_finite >= 0:
-            self._refuse_non_finite(inputs, non_finite)
+            self._refuse_non_finite(inputs, non_finite, own)
         channels = None
         if series:
             channels = derived_series(
@@ -216,43 +298,58 @@ class FrogModel:
                     if work or name not in fields.WORK_CHANNELS
                 }
             )
-        return StrokeResult(inputs, summary, self.t, shape, channels, work)
+        t = self.t
+        if own is not None and "stroke.duration" in own.given:
+            duration = np.broadcast_to(own.value("stroke.duration"), (inputs.shape[1],))
+            t = np.linspace(0.0, duration, self.steps + 1, axis=-1).reshape(shape + (-1,))
+        given = None if own is None else own.columns()
+        return StrokeResult(inputs, summary, t, shape, channels, work, given)
 
     @staticmethod
-    def _refuse_non_finite(inputs, i) -> None:
+    def _refuse_non_finite(inputs, i, own=None) -> None:
         """A one-line error naming stroke i, whose result is not finite."""
         trans, rot, phase, v0 = inputs[:, i]
+        where, values = "", ""
+        if own is not None:
+            where = index_text(i, own.shape)
+            values = "".join(f", {key}={column[i]:g}" for key, column in own.columns().items())
         raise ValueError(
-            f"stroke trans={trans:g} m/s, rot={rot:g} rad/s, phase={phase:g}, v0={v0:g} m/s: "
-            f"the integrator's result is not finite (the configuration lies outside the "
-            f"validated range; try more numerics.steps; docs/numerics.md §8)"
+            f"stroke{where} trans={trans:g} m/s, rot={rot:g} rad/s, phase={phase:g}, "
+            f"v0={v0:g} m/s{values}: the integrator's result is not finite (the configuration "
+            f"lies outside the validated range; try more numerics.steps; docs/numerics.md §8)"
         )
 
-    def leg_extension(self, trans):
-        """Largest hip-ankle distance over the stroke / (thigh + shank). The ankle moves on
-        a straight line, so the farthest point is one of its ends."""
-        leg, stroke = self.config.leg, self.config.stroke
-        travel = self.ankle_travel(np.asarray(trans, dtype=float))
+    def leg_extension(self, trans, params: StrokeParameters | None = None):
+        """Largest hip-ankle distance over the stroke / (thigh + shank), of strokes `trans`
+        (with `params`, each stroke's own leg and stroke). The ankle moves on a straight
+        line, so the farthest point is one of its ends."""
+        value = self._values.__getitem__ if params is None else params.value
+        travel = self.ankle_travel(np.asarray(trans, dtype=float), params)
+        forward, lateral = value("leg.ankle_start_forward"), value("leg.ankle_start_lateral")
         ends = [
-            np.hypot(
-                leg.ankle_start_forward - d, leg.ankle_start_lateral + stroke.lateral_ratio * d
-            )
+            np.hypot(forward - d, lateral + value("stroke.lateral_ratio") * d)
             for d in (0.0 * travel, travel)
         ]
-        return np.maximum(*ends) / (leg.thigh_length + leg.shank_length)
+        return np.maximum(*ends) / (value("leg.thigh_length") + value("leg.shank_length"))
 
-    def _check_reach(self, inputs):
-        beyond = np.flatnonzero(~(self.leg_extension(inputs[0]) < 1.0))
+    def _check_reach(self, inputs, own: StrokeParameters | None = None):
+        beyond = np.flatnonzero(~(self.leg_extension(inputs[0], own) < 1.0))
         if beyond.size:
             i = beyond[0]
-            leg = self.config.leg
+            value = self._values.__getitem__ if own is None else own.value
+
+            def at(key):  # the stroke's own value
+                return float(np.broadcast_to(value(key), inputs[0].shape)[i])
+
+            reach = at("leg.thigh_length") + at("leg.shank_length")
+            travel = float(np.broadcast_to(self.ankle_travel(inputs[0], own), inputs[0].shape)[i])
+            where = "" if own is None else index_text(i, own.shape)
             raise ValueError(
-                f"stroke trans={inputs[0, i]:g} m/s, rot={inputs[1, i]:g} rad/s, "
+                f"stroke{where} trans={inputs[0, i]:g} m/s, rot={inputs[1, i]:g} rad/s, "
                 f"phase={inputs[2, i]:g}: the ankle path leaves the leg's reach "
-                f"(thigh + shank = {leg.thigh_length + leg.shank_length:g} m; the ankle "
-                f"travels {self.ankle_travel(inputs[0, i]):g} m aft from "
-                f"({leg.ankle_start_forward:g}, {leg.ankle_start_lateral:g}) m of the hip). "
-                f"Shorten the stroke, lengthen the leg, or simulate with work=False."
+                f"(thigh + shank = {reach:g} m; the ankle travels {travel:g} m aft from "
+                f"({at('leg.ankle_start_forward'):g}, {at('leg.ankle_start_lateral'):g}) m of "
+                f"the hip). Shorten the stroke, lengthen the leg, or simulate with work=False."
             )
 
     def leg_pose(self, trans: float, rot: float, phase: float, t) -> dict[str, np.ndarray]:
@@ -279,9 +376,13 @@ class FrogModel:
         knee = leg.thigh_length * np.stack([np.cos(thigh), np.sin(thigh)], -1)
         return {"knee": knee, "ankle": np.stack([px, py], -1), "foot_angle": theta}
 
-    def ankle_travel(self, trans):
-        """Aft travel of the ankle over the stroke, the foot's (docs/model.md §2.3), m."""
-        return kinematics.foot_travel(kinematics.TANH_HALF_PI, self.config.stroke.duration, trans)
+    def ankle_travel(self, trans, params: StrokeParameters | None = None):
+        """Aft travel of the ankle over the stroke, the foot's (docs/model.md §2.3), m (with
+        `params`, at each stroke's own duration)."""
+        duration = (
+            self.config.stroke.duration if params is None else params.value("stroke.duration")
+        )
+        return kinematics.foot_travel(kinematics.TANH_HALF_PI, duration, trans)
 
     def simulate_reference(
         self, trans: float, rot: float, phase: float = 0.0, v0: float = 0.0, rtol: float = 1e-10
@@ -298,29 +399,16 @@ class FrogModel:
         return reference_stroke(self.params, trans, rot, np.pi * phase, v0, rtol=rtol)
 
 
-def _leg_parameters(config: Config) -> LegParameters:
-    leg, foot = config.leg, config.foot
-    paper = leg.segment_inertia == "paper"
-    a, b, c = foot.base_half_width, foot.tip_half_width, foot.length
-    # The foot is a uniform trapezoidal plate rotating about the ankle, in its own plane.
-    area, first, second = c * (a + b) / 2.0, c * c * (a + 2 * b) / 6.0, c**3 * (a + 3 * b) / 12.0
-    foot_com = first / area
-    return LegParameters(
-        thigh_mass=leg.thigh_mass,
-        shank_mass=leg.shank_mass,
-        foot_mass=leg.foot_mass,
-        thigh_inertia=cylinder_inertia(leg.thigh_mass, leg.thigh_length, leg.thigh_radius, paper),
-        shank_inertia=cylinder_inertia(leg.shank_mass, leg.shank_length, leg.shank_radius, paper),
-        foot_inertia=leg.foot_mass * (second / area - foot_com**2),
-        thigh_length=leg.thigh_length,
-        shank_length=leg.shank_length,
-        foot_com=foot_com,
-        thigh_radius=leg.thigh_radius,
-        shank_radius=leg.shank_radius,
-        segment_drag_coefficient=leg.segment_drag_coefficient,
-        ankle_start_forward=leg.ankle_start_forward,
-        ankle_start_lateral=leg.ankle_start_lateral,
-    )
+def _broadcast_shape(shapes: dict[str, tuple], what: str, target: tuple | None = None) -> tuple:
+    """The shape `shapes` broadcast to (to `target` where given), or a one-line error."""
+    try:
+        shape = np.broadcast_shapes(*shapes.values())
+        if target is not None and np.broadcast_shapes(shape, target) != target:
+            raise ValueError
+    except ValueError:
+        listed = ", ".join(f"{name}{shape}" for name, shape in shapes.items())
+        raise ValueError(f"{what} do not broadcast together: {listed}") from None
+    return shape
 
 
 def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:

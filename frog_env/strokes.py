@@ -6,12 +6,16 @@ from __future__ import annotations
 import math
 import operator
 import reprlib
+from collections.abc import Mapping
 
 import numpy as np
 
+from .config import ConfigError, Readings, checked_values
 from .kernel import fields
+from .kernel.dynamics import STROKE_FIELDS, Parameters
 from .kernel.fields import SUMMARY_FIELDS
 from .physics.hydrodynamics import thrust_parts
+from .physics.leg import LegParameters, cylinder_inertia
 
 _TINY = float(np.finfo(float).tiny)
 WORK_FIELDS = fields.WORK_SUMMARIES
@@ -30,9 +34,11 @@ class StrokeResult:
     """Result of `FrogModel.simulate`, with named fields (like scipy's OdeResult).
 
     Fields, read as attributes or items: the inputs `trans`, `rot`, `phase`, `v0` broadcast
-    to the batch shape `shape`; the sample times `t` (steps + 1,); every entry of
-    `SUMMARY_FIELDS` (batch shape); and, unless simulated with ``series=False``, every
-    entry of `SERIES_FIELDS` (batch shape + time axis).
+    to the batch shape `shape`; the sample times `t` (steps + 1,), or batch shape + (steps
+    + 1,) where the strokes' durations differ; every entry of `SUMMARY_FIELDS` (batch
+    shape); unless simulated with ``series=False``, every entry of `SERIES_FIELDS` (batch
+    shape + time axis); and the physical parameters given per stroke (`simulate(...,
+    params=...)`), by key, as items (`res["foot.length"]`, batch shape).
     """
 
     INPUTS = ("trans", "rot", "phase", "v0")
@@ -45,10 +51,12 @@ class StrokeResult:
         shape: tuple,
         series: dict[str, np.ndarray] | None,
         with_work: bool,
+        params: dict[str, np.ndarray] | None = None,
     ):
         self._inputs, self._summary = inputs, summary  # (4, n) and (n, len(SUMMARY_FIELDS))
         self.t, self.shape, self._series = t, shape, series or {}
         self.with_work = with_work
+        self._params = params or {}  # key -> (n,)
 
     def __getattr__(self, name):
         if name in WORK_FIELDS and not self.with_work:
@@ -59,6 +67,8 @@ class StrokeResult:
             return self._inputs[_INPUT_INDEX[name]].reshape(self.shape)
         if name in self._series:
             return self._series[name]
+        if name in self._params:
+            return self._params[name].reshape(self.shape)
         raise AttributeError(f"StrokeResult has no field {name!r}")
 
     def __getitem__(self, name):
@@ -68,16 +78,19 @@ class StrokeResult:
         return _ALL_SUMMARIES if self.with_work else _SUMMARIES_WITHOUT_WORK
 
     def keys(self) -> list[str]:
-        return ["t", *self.INPUTS, *self._summary_names(), *self._series]
+        return ["t", *self.INPUTS, *self._params, *self._summary_names(), *self._series]
 
     def columns(self) -> dict[str, np.ndarray]:
-        """Inputs and summaries as flat (n,) arrays over the batch, by name (no copies)."""
+        """Inputs, the parameters given per stroke and summaries as flat (n,) arrays over the
+        batch, by name (no copies)."""
         out = dict(zip(self.INPUTS, self._inputs, strict=True))
+        out.update(self._params)
         out.update((name, self._summary[:, _SUMMARY_INDEX[name]]) for name in self._summary_names())
         return out
 
     def summary(self, index=()) -> dict[str, float]:
-        """Inputs and summaries of one stroke (index into the batch shape) as plain floats."""
+        """Inputs, the parameters given per stroke and summaries of one stroke (index into
+        the batch shape) as plain floats."""
         if self.shape:
             index = index if isinstance(index, tuple) else (index,)
             flat = int(np.ravel_multi_index(index, self.shape))
@@ -85,9 +98,14 @@ class StrokeResult:
             flat = 0
         row = self._summary[flat].tolist()
         if self.with_work:
-            return dict(zip(_ALL_KEYS, self._inputs[:, flat].tolist() + row, strict=True))
-        values = (*self._inputs[:, flat].tolist(), *_WITHOUT_WORK(row))
-        return dict(zip(_KEYS_WITHOUT_WORK, values, strict=True))
+            out = dict(zip(_ALL_KEYS, self._inputs[:, flat].tolist() + row, strict=True))
+        else:
+            values = (*self._inputs[:, flat].tolist(), *_WITHOUT_WORK(row))
+            out = dict(zip(_KEYS_WITHOUT_WORK, values, strict=True))
+        if not self._params:
+            return out
+        given = {key: float(column[flat]) for key, column in self._params.items()}
+        return {**dict(list(out.items())[:4]), **given, **dict(list(out.items())[4:])}
 
 
 _SUMMARY_INDEX = fields.SUMMARY._asdict()
@@ -168,3 +186,143 @@ def derived_series(ch: dict) -> dict:
     )
     out.update(zip(names, thrust_parts(dt, dr, at, ar), strict=True))
     return out
+
+
+def kernel_parameters(values: Mapping, readings: Readings) -> Parameters:
+    """The kernel's `Parameters` of physical values (key -> a float, or arrays that
+    broadcast) under `readings`: the widths Eq. 1-2 take (`readings.widths`) and the
+    readings' switches."""
+    width = 2.0 if readings.widths == "full" else 1.0  # the widths Eq. 1-2 are given
+    return Parameters(
+        density=values["fluid.density"],
+        body_mass=values["body.mass"],
+        frontal_area=values["body.frontal_area"],
+        body_drag_coefficient=values["body.drag_coefficient"],
+        body_added_mass_coefficient=values["body.added_mass_coefficient"],
+        base_half_width=width * values["foot.base_half_width"],
+        tip_half_width=width * values["foot.tip_half_width"],
+        foot_length=values["foot.length"],
+        foot_drag_coefficient=values["foot.drag_coefficient"],
+        duration=values["stroke.duration"],
+        lateral_ratio=values["stroke.lateral_ratio"],
+        drag_feet=2.0 if readings.eq1_feet == "per_foot" else 1.0,
+        body_reference=readings.velocity_reference == "body",
+        absolute_work=readings.work == "absolute",
+    )
+
+
+def leg_parameters(values: Mapping, segment_inertia: str) -> LegParameters:
+    """The kernel's `LegParameters` of physical values (floats or broadcasting arrays): the
+    segments' inertias from their masses and sizes (`leg.segment_inertia`), the foot's
+    centre of mass and inertia from its shape (a uniform trapezoidal plate about the ankle,
+    in its own plane)."""
+    paper = segment_inertia == "paper"
+    a, b, c = values["foot.base_half_width"], values["foot.tip_half_width"], values["foot.length"]
+    area, first, second = c * (a + b) / 2.0, c * c * (a + 2 * b) / 6.0, c**3 * (a + 3 * b) / 12.0
+    foot_com = first / area
+    thigh = (values["leg.thigh_mass"], values["leg.thigh_length"], values["leg.thigh_radius"])
+    shank = (values["leg.shank_mass"], values["leg.shank_length"], values["leg.shank_radius"])
+    return LegParameters(
+        thigh_mass=thigh[0],
+        shank_mass=shank[0],
+        foot_mass=values["leg.foot_mass"],
+        thigh_inertia=cylinder_inertia(*thigh, paper),
+        shank_inertia=cylinder_inertia(*shank, paper),
+        foot_inertia=values["leg.foot_mass"] * (second / area - foot_com**2),
+        thigh_length=thigh[1],
+        shank_length=shank[1],
+        foot_com=foot_com,
+        thigh_radius=thigh[2],
+        shank_radius=shank[2],
+        segment_drag_coefficient=values["leg.segment_drag_coefficient"],
+        ankle_start_forward=values["leg.ankle_start_forward"],
+        ankle_start_lateral=values["leg.ankle_start_lateral"],
+    )
+
+
+def _rows(record, n: int) -> np.ndarray:
+    """The fields of `record` (floats or (n,) arrays) as the rows of a (fields, n) table."""
+    table = np.empty((len(record), n))
+    for row, value in zip(table, record, strict=True):
+        row[:] = value
+    return table
+
+
+def index_text(flat: int, shape: tuple) -> str:
+    """Stroke `flat` of a batch of `shape` as an index, `[3]` or `[1, 2]` ('' for one)."""
+    index = np.unravel_index(flat, shape) if shape else ()
+    return f"[{', '.join(str(int(i)) for i in index)}]" if index else ""
+
+
+class StrokeParameters:
+    """The physical parameters of each stroke of a batch, validated, and the kernel's
+    tables of them (made by `FrogModel.stroke_parameters`; `simulate_batch` takes them).
+
+    `given`: the keys given, each a float array that broadcasts to the batch `shape`;
+    `value(key)`: a key's value, given or the model's; `shared`: whether every stroke has the
+    same (the kernel then takes them as the model's own, `p_values` and `lp_values`, and no
+    tables); `len()`: the strokes. Index it (`params[indices]`) for a subset of a 1-D batch.
+    """
+
+    def __init__(self, given: Mapping, shape: tuple, model_values: Mapping, readings, inertia):
+        self.given, self.shape, self._model_values = dict(given), shape, model_values
+        self._readings, self._inertia = readings, inertia
+        self.shared = all(v.size == 1 for v in self.given.values())
+        n = math.prod(shape)
+        if self.shared:  # one set of values: the kernel's shared case
+            values = {**model_values, **{k: float(v.ravel()[0]) for k, v in self.given.items()}}
+        else:
+            values = {**model_values, **{k: _flat(v, shape) for k, v in self.given.items()}}
+        p = kernel_parameters(values, readings)
+        lp = leg_parameters(values, inertia)
+        self._values = values
+        if self.shared:
+            self.p_values, self.lp_values = tuple(p), tuple(lp)
+            self.table = self.leg_table = None
+        else:
+            self.p_values = tuple(kernel_parameters(model_values, readings))
+            self.lp_values = tuple(leg_parameters(model_values, inertia))
+            self.table, self.leg_table = _rows(p[: len(STROKE_FIELDS)], n), _rows(lp, n)
+
+    def __len__(self) -> int:
+        return math.prod(self.shape)
+
+    def value(self, key: str):
+        """`key`'s value: a float if every stroke has it, else an (n,) array over the batch."""
+        return self._values[key]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The given keys as flat (n,) arrays over the batch."""
+        return {key: _flat(v, self.shape) for key, v in self.given.items()}
+
+    def __getitem__(self, index) -> StrokeParameters:
+        """The parameters of the strokes `index` (an index array, a mask or a slice) of a
+        1-D batch."""
+        if isinstance(index, slice) and index == slice(None):
+            return self
+        if len(self.shape) != 1:
+            raise ValueError(f"only a 1-D batch is indexed (this one has shape {self.shape})")
+        picked = np.arange(self.shape[0])[index]
+        subset = object.__new__(StrokeParameters)
+        subset.__dict__.update(self.__dict__)
+        subset.shape = picked.shape
+        subset.given = {k: _flat(v, self.shape)[picked] for k, v in self.given.items()}
+        subset._values = {
+            k: v[picked] if isinstance(v, np.ndarray) else v for k, v in self._values.items()
+        }
+        if not self.shared:  # fancy indexing copies: C-contiguous, as the kernel reads
+            subset.table, subset.leg_table = self.table[:, picked], self.leg_table[:, picked]
+        return subset
+
+
+def _flat(value: np.ndarray, shape: tuple) -> np.ndarray:
+    return np.ascontiguousarray(np.broadcast_to(value, shape).ravel())
+
+
+def parameter_arrays(params: Mapping) -> dict[str, np.ndarray]:
+    """`params` (physical key -> number or array), each checked (`config.checked_values`)."""
+    if not isinstance(params, Mapping):
+        raise ConfigError(
+            f"params must be a mapping of physical keys to values (got {reprlib.repr(params)})"
+        )
+    return {str(key): checked_values(str(key), value) for key, value in params.items()}

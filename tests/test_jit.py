@@ -115,21 +115,25 @@ def test_the_model_runs_uncompiled_and_agrees_with_its_compiled_build():
 PACKED_DIVISIONS = """
 import numpy as np
 import frog_env
-from frog_env.kernel import integrator
+from frog_env.kernel import dynamics, integrator
 model = frog_env.load_model()
 p = integrator.Parameters(*model._kernel_params[0])
 n, steps = 8, model.steps
 tanh_u = np.tanh(np.linspace(-1.5, 1.5, 2 * steps + 1))
 strokes = np.full(n, 0.6), np.full(n, 40.0)
-integrator._advance(steps, p.duration / steps, tanh_u, np.zeros(n), *strokes, np.zeros(n), p,
-                    np.empty((5, steps + 1, n)), np.zeros(n), np.zeros((5, n)), np.zeros(n))
-print(sum(ir.count("fdiv <") for ir in integrator._advance.inspect_llvm().values()))
+own = np.repeat(np.array(p[: len(dynamics.STROKE_FIELDS)]).reshape(-1, 1), n, axis=1)
+for table in (None, own):  # shared parameters, and each stroke's own
+    integrator._advance(steps, tanh_u, np.zeros(n), *strokes, np.zeros(n), p, table,
+                        np.empty((5, steps + 1, n)), np.zeros(n), np.zeros((5, n)), np.zeros(n))
+print(*(ir.count("fdiv <") for ir in integrator._advance.inspect_llvm().values()))
 """
 
 
 @pytest.mark.slow
 def test_the_loop_over_strokes_compiles_to_vector_code(tmp_path):
     """`integrator._advance` compiled on its own (an empty cache) divides vectors of doubles:
-    its loop over strokes is vectorized. The kernel's copy of it is not enough: a process
-    that compiles the kernel loads this build first, and every caller then runs it."""
-    assert int(_python_output(PACKED_DIVISIONS, NUMBA_CACHE_DIR=str(tmp_path))) > 0
+    its loop over strokes is vectorized, with the strokes' parameters shared and with each
+    stroke's own. The kernel's copy of it is not enough: a process that compiles the kernel
+    loads this build first, and every caller then runs it."""
+    counts = _python_output(PACKED_DIVISIONS, NUMBA_CACHE_DIR=str(tmp_path)).split()
+    assert len(counts) == 2 and all(int(c) > 0 for c in counts)

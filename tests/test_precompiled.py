@@ -47,7 +47,8 @@ def test_integrate_serial(overrides, with_work):
     phi = np.pi * rng.uniform(-1.0, 1.0, n)
     v0 = rng.uniform(-0.5, 2.0, n)
     for strokes in ((trans, rot, phi, v0), (trans[:1], rot[:1], phi[:1], v0[:1])):
-        args = (*strokes, tuple(model.params), tuple(model.leg_params), 40, True, with_work, 1)
+        p_values, lp_values = tuple(model.params), tuple(model.leg_params)
+        args = (*strokes, p_values, lp_values, None, None, 40, True, with_work, 1)
         _assert_same_bits(aot_build(*args), jit_build(*args))
 
 

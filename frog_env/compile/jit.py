@@ -18,6 +18,11 @@ import threading
 # differently in the kernel's vectorized loop over strokes and in its scalar one, and a stroke
 # must give the same bits alone or in a batch (the vector env equals the single env).
 OPTIONS = dict(nogil=True, error_model="numpy")
+# LLVM vectorizes a loop that reads and writes several arrays only behind runtime checks that
+# they do not overlap, and gives up past 128 of them (its default). The kernel's loop over
+# strokes needs about 100 with shared parameters and over 200 with each stroke's own
+# (docs/numerics.md §3): LLVM's own option, set for the process before anything compiles.
+LLVM_OPTIONS = ("-vectorize-memory-check-threshold=1024",)
 PACKAGE = __package__.partition(".")[0]  # frog_env: the modules whose dispatchers are made
 
 
@@ -88,9 +93,13 @@ def make_all() -> None:
 
 
 def _make_all() -> None:
+    import llvmlite.binding
     import numba
 
     from .cache import make_dispatcher
+
+    for option in LLVM_OPTIONS:
+        llvmlite.binding.set_option("frog_env", option)
 
     for stand_in in _WAITING:
         stand_in.dispatcher = make_dispatcher(stand_in.py_func, stand_in.options)

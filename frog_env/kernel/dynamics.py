@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..compile.jit import njit
+from ..physics.leg import LegParameters
 from .builds import hydrodynamics, kinematics
 from .vecmath import cos
 
@@ -32,6 +33,67 @@ class Parameters(NamedTuple):
     drag_feet: float  # feet counted by Eq. 1's factor: 2 (per foot, docs/model.md §3.4) or 1
     body_reference: bool  # report the velocity of a point on the body, not of the COM (§4.5)
     absolute_work: bool  # readings.work: absolute (True) or net (§5.5)
+
+
+# The fields of `Parameters` that each stroke of a batch may have of its own, in order: the
+# rows of the kernel's per-stroke table. The rest are readings, one per model.
+STROKE_FIELDS = Parameters._fields[:11]
+
+
+# Not inlined by numba (LLVM inlines them): numba prunes the branch on `table is None` where
+# it is an argument of the function compiled, which makes the shared case code of its own.
+@njit
+def stroke_parameters(p, table, j):
+    """Stroke j's `Parameters`: `p` where the strokes share it (`table` is None), else
+    column j of `table`, whose rows are `STROKE_FIELDS`, with `p`'s readings."""
+    if table is None:
+        return p
+    return Parameters(
+        table[0, j],
+        table[1, j],
+        table[2, j],
+        table[3, j],
+        table[4, j],
+        table[5, j],
+        table[6, j],
+        table[7, j],
+        table[8, j],
+        table[9, j],
+        table[10, j],
+        p.drag_feet,
+        p.body_reference,
+        p.absolute_work,
+    )
+
+
+@njit
+def stroke_leg_parameters(lp, table, j):
+    """Stroke j's `LegParameters`: `lp` where `table` is None, else column j of `table`
+    (rows: the fields of `LegParameters`)."""
+    if table is None:
+        return lp
+    return LegParameters(
+        table[0, j],
+        table[1, j],
+        table[2, j],
+        table[3, j],
+        table[4, j],
+        table[5, j],
+        table[6, j],
+        table[7, j],
+        table[8, j],
+        table[9, j],
+        table[10, j],
+        table[11, j],
+        table[12, j],
+        table[13, j],
+    )
+
+
+@njit(inline="always")
+def step_length(p, steps):
+    """The RK4 step h = t_ps / steps (docs/numerics.md §1)."""
+    return p.duration / steps
 
 
 class FootState(NamedTuple):

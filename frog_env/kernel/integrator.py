@@ -21,7 +21,14 @@ from ..compile.jit import njit, prange
 from ..physics.leg import LegParameters
 from . import work
 from .builds import hydrodynamics, kinematics
-from .dynamics import Parameters, foot_state, forces
+from .dynamics import (
+    Parameters,
+    foot_state,
+    forces,
+    step_length,
+    stroke_leg_parameters,
+    stroke_parameters,
+)
 from .fields import N_CHANNELS, N_SUMMARY
 from .outputs import (
     IMPULSE,
@@ -126,22 +133,24 @@ def _store_step(j, k, step, samples, v, x, impulses):
 
 @njit
 def _advance(
-    steps, h, tanh_u, tanh_phi, trans, rot, v, p, samples, x, impulses, impulse_first_half
+    steps, tanh_u, tanh_phi, trans, rot, v, p, table, samples, x, impulses, impulse_first_half
 ):
     """The RK4 steps of a chunk of strokes, samples 0..steps-1 written: the strokes in the
     inner loop (vectorized across them), or, for one stroke (an env step), a scalar loop of
     the same `_rk4_step` that carries the foot's state from one step's end to the next's
     start (in the vectorized loop, carrying it through memory costs more than recomputing
-    it)."""
+    it). Stroke j's parameters are `stroke_parameters(p, table, j)`."""
     m = v.shape[0]
     one = 0 if m == 1 else -1  # the single stroke's index, or none
+    p_one = stroke_parameters(p, table, 0) if m == 1 else p
     s_end = foot_state(
         tanh_u[0],
         tanh_phi[one] if m == 1 else 0.0,
         trans[one] if m == 1 else 0.0,
         rot[one] if m == 1 else 0.0,
-        p,
+        p_one,
     )
+    h_one = step_length(p_one, steps)
     for k in range(steps):
         if k == steps // 2:
             for j in range(m):
@@ -155,22 +164,31 @@ def _advance(
         if m == 1:
             tp, trans_j, rot_j = tanh_phi[0], trans[0], rot[0]
             s_start = s_end
-            s_end = foot_state(tu2, tp, trans_j, rot_j, p)
-            s_mid = foot_state(tu1, tp, trans_j, rot_j, p)
-            step = _rk4_step(v[0], s_start, s_mid, s_end, h, p)
+            s_end = foot_state(tu2, tp, trans_j, rot_j, p_one)
+            s_mid = foot_state(tu1, tp, trans_j, rot_j, p_one)
+            step = _rk4_step(v[0], s_start, s_mid, s_end, h_one, p_one)
             _store_step(0, k, step, samples, v, x, impulses)
             continue
         for j in range(m):
             tp, trans_j, rot_j = tanh_phi[j], trans[j], rot[j]
+            p_j = stroke_parameters(p, table, j)
             step = _rk4_step(
                 v[j],
-                foot_state(tu0, tp, trans_j, rot_j, p),
-                foot_state(tu1, tp, trans_j, rot_j, p),
-                foot_state(tu2, tp, trans_j, rot_j, p),
-                h,
-                p,
+                foot_state(tu0, tp, trans_j, rot_j, p_j),
+                foot_state(tu1, tp, trans_j, rot_j, p_j),
+                foot_state(tu2, tp, trans_j, rot_j, p_j),
+                step_length(p_j, steps),
+                p_j,
             )
             _store_step(j, k, step, samples, v, x, impulses)
+
+
+@njit
+def _chunk_columns(table, lo, hi):
+    """Columns lo..hi-1 of a per-stroke table, C-contiguous; None stays None."""
+    if table is None:
+        return table
+    return table[:, lo:hi].copy()
 
 
 @njit
@@ -183,6 +201,8 @@ def _integrate_chunk(
     v0_all,
     p,
     lp,
+    table_all,
+    leg_table_all,
     steps,
     keep_series,
     with_work,
@@ -193,34 +213,40 @@ def _integrate_chunk(
     """RK4 over `steps` equal steps for strokes lo..hi-1 (see the module doc), on arrays
     local to the chunk; `series` (N_CHANNELS, steps + 1, n or 0) receives the time series
     when kept. Returns the chunk's first stroke with a non-finite result, or -1."""
-    h = p.duration / steps
     m = hi - lo
     trans, rot = trans_all[lo:hi].copy(), rot_all[lo:hi].copy()
+    table, leg_table = _chunk_columns(table_all, lo, hi), _chunk_columns(leg_table_all, lo, hi)
     tanh_phi = np.tanh(phi_all[lo:hi])
     v = v0_all[lo:hi].copy()
+    h = np.empty(m)  # each stroke's step
+    for j in range(m):
+        h[j] = step_length(stroke_parameters(p, table, j), steps)
     samples = np.empty((5, steps + 1, m))
     x, impulses, impulse_first_half = np.zeros(m), np.zeros((5, m)), np.zeros(m)
-    _advance(steps, h, tanh_u, tanh_phi, trans, rot, v, p, samples, x, impulses, impulse_first_half)
+    _advance(
+        steps, tanh_u, tanh_phi, trans, rot, v, p, table, samples, x, impulses, impulse_first_half
+    )
     for j in range(m):  # the last sample, at the end of the stroke
-        s = foot_state(tanh_u[2 * steps], tanh_phi[j], trans[j], rot[j], p)
-        _store_sample(samples, steps, j, _sample(v[j], forces(v[j], s, p)))
+        p_j = stroke_parameters(p, table, j)
+        s = foot_state(tanh_u[2 * steps], tanh_phi[j], trans[j], rot[j], p_j)
+        _store_sample(samples, steps, j, _sample(v[j], forces(v[j], s, p_j)))
     velocity, acceleration = samples[SAMPLE.velocity], samples[SAMPLE.acceleration]
     if keep_series:  # from the samples, recomputing the foot's state at each
-        write_series(series, lo, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p)
+        write_series(series, lo, steps, trans, rot, tanh_phi, tanh_u, velocity, p, table)
     reported_v, reported_a = velocity, acceleration
     if p.body_reference:  # the velocity of a point on the body, not the COM's
         reported_v, reported_a = np.empty((steps + 1, m)), np.empty((steps + 1, m))
         for j in range(m):
             body_point_samples(
-                h,
+                h[j],
                 trans[j],
                 tanh_phi[j],
                 rot[j],
                 tanh_u,
                 velocity[:, j],
                 acceleration[:, j],
-                p,
-                lp,
+                stroke_parameters(p, table, j),
+                stroke_leg_parameters(lp, leg_table, j),
                 reported_v[:, j],
                 reported_a[:, j],
             )
@@ -230,15 +256,16 @@ def _integrate_chunk(
     k_extremes = force_extremes(thrust, drag, amass)
     for j in range(m):  # per-stroke summaries from the samples
         i = lo + j
+        p_j = stroke_parameters(p, table, j)
         if peak_k[j] > 0:
             peak_v[j], peak_t[j] = quintic_peak(
-                reported_v[:, j], reported_a[:, j], peak_k[j], peak_t[j], h
+                reported_v[:, j], reported_a[:, j], peak_k[j], peak_t[j], h[j]
             )
         write_summary(
             summary,
             i,
-            p.duration,
-            h,
+            p_j.duration,
+            h[j],
             peak_v[j],
             peak_t[j],
             reported_v[steps, j],
@@ -256,15 +283,15 @@ def _integrate_chunk(
                 series,
                 i,
                 keep_series,
-                h,
+                h[j],
                 trans[j],
                 rot[j],
                 tanh_phi[j],
                 tanh_u,
                 velocity[:, j],
                 acceleration[:, j],
-                p,
-                lp,
+                p_j,
+                stroke_leg_parameters(lp, leg_table, j),
             )
         else:
             for column in WORK_COLUMNS:
@@ -276,18 +303,31 @@ def _integrate_chunk(
 
 
 def _integrate_strokes(
-    trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work, chunks
+    trans,
+    rot,
+    phi,
+    v0,
+    p_values,
+    lp_values,
+    table,
+    leg_table,
+    steps,
+    keep_series,
+    with_work,
+    chunks,
 ):
     """Summaries (n, N_SUMMARY) and series (N_CHANNELS, steps + 1, n or 0) of n strokes, in
     `chunks` contiguous blocks (one per thread in the parallel build). The parameters come
-    as plain tuples, which numba's dispatcher types several times faster than NamedTuples."""
+    as plain tuples, which numba's dispatcher types several times faster than NamedTuples;
+    `table` and `leg_table` are None (the strokes share them) or the strokes' own
+    (`dynamics.stroke_parameters`)."""
     p, lp = Parameters(*p_values), LegParameters(*lp_values)
     n = trans.shape[0]
-    h = p.duration / steps
     summary = np.empty((n, N_SUMMARY))
     series = np.empty((N_CHANNELS, steps + 1, n if keep_series else 0))
-    # tanh(u) on the half-step grid, shared by every stroke.
-    tanh_u = np.tanh(kinematics.stroke_clock(0.5 * h * np.arange(2 * steps + 1), p.duration))
+    # tanh(u) on the half-step grid: u is a function of the fraction of the stroke alone, so
+    # one table serves every stroke, whatever its duration.
+    tanh_u = np.tanh(kinematics.stroke_clock(0.5 * np.arange(2 * steps + 1) / steps, 1.0))
     bounds = np.linspace(0, n, chunks + 1).astype(np.int64)
     non_finite = np.empty(chunks, dtype=np.int64)
     for c in prange(chunks):
@@ -300,6 +340,8 @@ def _integrate_strokes(
             v0,
             p,
             lp,
+            table,
+            leg_table,
             steps,
             keep_series,
             with_work,
@@ -340,27 +382,35 @@ def ahead_of_time() -> dict:
     params, leg_params = precompiled.tuple_type(Parameters), precompiled.tuple_type(LegParameters)
     strokes = types.Array(f8, 1, "C")
     result = types.Tuple((types.Array(f8, 2, "C"), types.Array(f8, 3, "C"), i8))
-    signature = result(strokes, strokes, strokes, strokes, params, leg_params, i8, b1, b1, i8)
+    shared = types.none  # no per-stroke tables: the strokes share the parameters
+    signature = result(
+        strokes, strokes, strokes, strokes, params, leg_params, shared, shared, i8, b1, b1, i8
+    )
     return {"integrate_serial": (integrate_serial, signature)}
 
 
-def integrate_strokes(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work):
+def integrate_strokes(
+    trans,
+    rot,
+    phi,
+    v0,
+    p_values,
+    lp_values,
+    steps,
+    keep_series,
+    with_work,
+    table=None,
+    leg_table=None,
+):
     """Summaries (n, N_SUMMARY), series (N_CHANNELS, steps + 1, n or 0) of n strokes, and
     the first stroke with a non-finite result (or -1); `p_values`, `lp_values`: `Parameters`
-    and `LegParameters` as plain tuples."""
+    and `LegParameters` as plain tuples. Strokes with parameters of their own come with
+    `table` (len(STROKE_FIELDS), n) and `leg_table` (len(LegParameters), n), C-contiguous
+    float64, both or neither; the readings of `p_values` hold for every stroke."""
+    args = (trans, rot, phi, v0, p_values, lp_values, table, leg_table, steps)
     if trans.shape[0] >= PARALLEL_MIN_STROKES:
         import numba  # here, not at the top: a process the precompiled kernels serve needs none
 
-        return _integrate_parallel(
-            trans,
-            rot,
-            phi,
-            v0,
-            p_values,
-            lp_values,
-            steps,
-            keep_series,
-            with_work,
-            numba.get_num_threads(),
-        )
-    return _serial_entry(trans, rot, phi, v0, p_values, lp_values, steps, keep_series, with_work, 1)
+        return _integrate_parallel(*args, keep_series, with_work, numba.get_num_threads())
+    serial = _serial_entry if table is None else integrate_serial  # built ahead: shared only
+    return serial(*args, keep_series, with_work, 1)

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..compile.jit import njit
 from .builds import hydrodynamics, leg
-from .dynamics import foot_state, forces
+from .dynamics import foot_state, forces, step_length, stroke_parameters
 from .fields import CHANNEL, CHANNELS, SUMMARIES, SUMMARY, WORK_CHANNELS, WORK_SUMMARIES
 from .peaks import sampled_extremum
 
@@ -61,15 +61,17 @@ def deceleration_pct(peak, glide):
 
 
 @njit
-def write_series(series, lo, steps, h, trans, rot, tanh_phi, tanh_u, velocity, p):
+def write_series(series, lo, steps, trans, rot, tanh_phi, tanh_u, velocity, p, table):
     """The time series of strokes lo.. from their sampled velocities: the forces and the
     foot's state at each sample, and the displacement by the trapezoid-corrected (cubic
-    Hermite) rule on (v, dv/dt)."""
+    Hermite) rule on (v, dv/dt). Stroke j's parameters: `stroke_parameters(p, table, j)`."""
     for j in range(trans.shape[0]):
         i, x = lo + j, 0.0
+        p_j = stroke_parameters(p, table, j)
+        h = step_length(p_j, steps)
         for k in range(steps + 1):
-            s = foot_state(tanh_u[2 * k], tanh_phi[j], trans[j], rot[j], p)
-            f = forces(velocity[k, j], s, p)
+            s = foot_state(tanh_u[2 * k], tanh_phi[j], trans[j], rot[j], p_j)
+            f = forces(velocity[k, j], s, p_j)
             if k > 0:
                 x += 0.5 * h * (velocity[k - 1, j] + velocity[k, j]) + h * h / 12.0 * (
                     series[CHANNEL.acceleration, k - 1, i] - f.acceleration

@@ -31,22 +31,23 @@ def hermite_peak(v0, a0, v1, a1, h):
 
 @njit
 def sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
-    """Largest velocity of each stroke (columns of `velocity`, `acceleration`) and its time:
-    the best sample, or a maximum between samples k-1 and k located on the cubic Hermite
-    interpolant where dv/dt falls through zero (then peak_k = k, for `quintic_peak`; else
-    0). Strokes in the inner loop, vectorized: every store is unconditional (a select)."""
+    """Largest velocity of each stroke (columns of `velocity`, `acceleration`; `h` the
+    strokes' steps) and its time: the best sample, or a maximum between samples k-1 and k
+    located on the cubic Hermite interpolant where dv/dt falls through zero (then peak_k =
+    k, for `quintic_peak`; else 0). Strokes in the inner loop, vectorized: every store is
+    unconditional (a select)."""
     peak_v[:], peak_t[:] = velocity[0], 0.0
     for k in range(1, velocity.shape[0]):
         v0, a0, v1, a1 = velocity[k - 1], acceleration[k - 1], velocity[k], acceleration[k]
         for j in range(peak_v.shape[0]):
             above = v1[j] > peak_v[j]
             best_v = v1[j] if above else peak_v[j]
-            best_t = k * h if above else peak_t[j]
+            best_t = k * h[j] if above else peak_t[j]
             best_k = 0 if above else peak_k[j]
-            between, offset = hermite_peak(v0[j], a0[j], v1[j], a1[j], h)
+            between, offset = hermite_peak(v0[j], a0[j], v1[j], a1[j], h[j])
             above = between > best_v
             peak_v[j] = between if above else best_v
-            peak_t[j] = (k - 1) * h + offset if above else best_t
+            peak_t[j] = (k - 1) * h[j] + offset if above else best_t
             peak_k[j] = k if above else best_k
 
 
