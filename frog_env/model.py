@@ -5,11 +5,13 @@
     res.peak_velocity, res.velocity[..., -1], res.t
 
 Public names (everything other modules may use; the rest is internal):
-- `load_model`, `FrogModel` (`simulate`, `simulate_batch`, `simulate_reference`,
-  `operating_range`, `with_overrides`, `params`, `leg_params`, `t` (read-only), `steps`,
-  `config`), `StrokeResult`, `ReferenceResult`, `SUMMARY_FIELDS`, `WORK_FIELDS`,
-  `SERIES_FIELDS`, `OPERATING_RANGE`, `field_reference` (the fields as docs/fields.md shows
-  them).
+- `load_model`, `FrogModel` (`simulate`, `simulate_batch`, `stroke_parameters`,
+  `simulate_reference`, `operating_range`, `with_overrides`, `params`, `leg_params`, `t`
+  (read-only), `steps`, `config`), `StrokeResult`, `StrokeParameters`, `ReferenceResult`,
+  `SUMMARY_FIELDS`, `WORK_FIELDS`, `SERIES_FIELDS`, `OPERATING_RANGE`, `field_reference`
+  (the fields as docs/fields.md shows them).
+- Parameters per stroke: `simulate(..., params={"foot.length": array, ...})` for any key of
+  `frog_env.config.physical_keys()`, broadcasting with the strokes (docs/numerics.md §10).
 - For callers that validate their own strokes (the vector env): `FrogModel.simulate_batch`
   takes 1-D float64 arrays as they are. Keep them inside `FrogModel.operating_range()`.
 - For compiled callers (the env's numba bookkeeping): `glide(v, duration, params)`, a numba
