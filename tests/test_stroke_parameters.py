@@ -157,9 +157,7 @@ def test_the_operating_range_is_each_strokes_own(model):
     long_high = high / 2.0
     with pytest.raises(ValueError) as err:
         model.simulate(trans, 0.0, params={"stroke.duration": durations}, work=False)
-    assert f"trans[2]={trans:g} m/s is outside the validated operating range [0, " in str(
-        err.value
-    )
+    assert f"trans[2]={trans:g} m/s is outside the validated operating range [0, " in str(err.value)
     assert f"{long_high:.4g}] m/s" in str(err.value)
     fine = model.simulate(trans, 0.0, params={"stroke.duration": durations[:2]}, work=False)
     assert np.all(np.isfinite(fine.peak_velocity))
