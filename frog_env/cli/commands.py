@@ -232,6 +232,37 @@ def cmd_optimize(args) -> None:
     print(io.json_text(result) if args.json else optimize.optimize_text(result))
 
 
+def cmd_codesign(args) -> None:
+    import sys
+
+    from ..research import codesign
+
+    _output_folder(args.out)
+    if args.constraint not in codesign.CONSTRAINTS:
+        raise UsageError(
+            f"--constraint must be one of {', '.join(codesign.CONSTRAINTS)} "
+            f"(got {args.constraint!r})"
+        )
+    try:
+        record = codesign.codesign(
+            load_model(args.config),
+            args.reward,
+            args.constraint,
+            args.parameter,
+            stroke_grid=tuple(args.stroke_grid or codesign.STROKE_GRID),
+            progress=not args.quiet and sys.stdout.isatty(),
+        )
+    except ValueError as exc:  # the reward or its parameter
+        raise UsageError(str(exc)) from None
+    codesign.write_report(record, args.out)
+    print(
+        f"wrote {Path(args.out) / 'codesign.md'}, codesign.json and codesign_map.png in "
+        f"{record['seconds']:.1f} s. The calibrated foot at its best stroke reaches "
+        f"{record['calibrated_over_optimum']:.3f} of the co-designed optimum; its length is "
+        f"{record['length_ratio']:.3f} x the optimum's."
+    )
+
+
 def config_summary(path: Path, width: int = 90) -> str:
     """A shipped config's opening comment, shortened to `width`."""
     comment = []

@@ -167,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=commands.cmd_optimize, extras=("agents",))
 
+    _add_codesign_parser(sub)
+
     p = sub.add_parser("warmup", help="compile every kernel into the cache (once per install)")
     p.set_defaults(func=commands.cmd_warmup)
 
@@ -185,6 +187,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--num-cpus", type=_at_least(1), help="CPUs of the local Ray (default: all)")
     p.set_defaults(func=commands.cmd_experiment, extras=("agents", "experiments"))
     return parser
+
+
+def _add_codesign_parser(sub) -> None:
+    p = sub.add_parser(
+        "codesign", help="the foot's shape and the stroke optimised together (docs/codesign.md)"
+    )
+    _add_config_argument(p)
+    p.add_argument("--reward", required=True, help="an objective of frog_env.objectives")
+    p.add_argument(
+        "--constraint",
+        default="foot_area",
+        help="foot_area (the calibrated foot's area; default) or foot_mass (its mass; area free)",
+    )
+    p.add_argument(
+        "--parameter",
+        type=float,
+        help="cost weight lambda (cost_*), or power cap as a fraction of the reference "
+        "stroke's peak joint power (power_limited_peak_velocity)",
+    )
+    p.add_argument(
+        "--stroke-grid",
+        type=_grid_steps,
+        nargs=3,
+        metavar=("NT", "NR", "NP"),
+        help="grid steps of trans, rot, phase (default 9 9 9)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", required=True, help="output directory")
+    p.set_defaults(func=commands.cmd_codesign)
 
 
 def _grid_steps(text: str) -> int:

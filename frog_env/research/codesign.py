@@ -1,0 +1,428 @@
+"""`frogswim codesign`: the foot's shape and the stroke optimised together (docs/codesign.md).
+
+The foot is the trapezoid of docs/model.md §1: length c, half-widths a at the ankle and b at
+the tip, area c (a + b). A design is (c, a, b) within the plausible box of docs/model.md §7
+and a stroke (trans, rot, phase) within FrogSwim-v0's action box, from rest. Under
+`foot_area` the area is the calibrated foot's (the same webbing, shaped differently: the
+length and the share of the width at the ankle vary); under `foot_mass` the foot's mass is
+the calibrated foot's whatever its size (leg.foot_mass stays; its inertia about the ankle
+follows the shape), so the area varies too. Every design of a grid over the shape meets
+every stroke of a grid in batched calls, each stroke with its own foot
+(`simulate(..., params=...)`); the best cell is then polished by Nelder-Mead over shape and
+stroke together. The record (`codesign`) holds every number, the report (`codesign_markdown`,
+`reward_map`) is made from the record alone.
+
+    record = codesign("peak_velocity", constraint="foot_area")
+    write_report(record, "runs/codesign")   # codesign.json, codesign.md, codesign_map.png
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import objectives
+from ..io import atomic_path, write_json, write_text
+from ..model import FrogModel
+
+FOOT_KEYS = ("foot.base_half_width", "foot.tip_half_width", "foot.length")
+# The plausible box of docs/model.md §7 (m): a 0.5-8 mm, b 4-25 mm, c 20-50 mm.
+FOOT_BOUNDS = {
+    "foot.base_half_width": (0.5e-3, 8e-3),
+    "foot.tip_half_width": (4e-3, 25e-3),
+    "foot.length": (20e-3, 50e-3),
+}
+CONSTRAINTS = {
+    "foot_area": "the foot's area c (a + b) is the calibrated foot's",
+    "foot_mass": "the foot's mass is the calibrated foot's; its area is free",
+}
+PHASE_RANGE = 0.5  # FrogSwim-v0's action box
+BASE_SHARE = (0.02, 0.7)  # a / (a + b): from a pointed heel to a foot narrowing to its tip
+STROKE_GRID = (9, 9, 9)  # trans, rot, phase
+SHAPE_GRID = {"foot_area": (25, 25), "foot_mass": (15, 15, 5)}  # length, share | area, share
+CHUNK = 150_000  # strokes per batched call
+STARTS, CLIMB = 3, 16  # starts and rounds of the pattern search of each design's best stroke
+NEAR = 0.95  # designs reaching this fraction of the optimum are near-optimal
+UNITS = {"distance": "m", "efficiency": "1", "economy": "m/J"}  # the others: m/s
+
+
+def foot_of(length, width, base_share) -> dict[str, np.ndarray]:
+    """The foot's keys of a design: length c, the sum of the half-widths a + b, and the
+    share of it at the ankle a / (a + b) (arrays that broadcast)."""
+    width, base_share = np.asarray(width, float), np.asarray(base_share, float)
+    return {
+        "foot.base_half_width": base_share * width,
+        "foot.tip_half_width": (1.0 - base_share) * width,
+        "foot.length": np.asarray(length, float) + 0.0 * width,
+    }
+
+
+def in_box(foot: dict) -> np.ndarray:
+    """Where a design's half-widths and length lie within `FOOT_BOUNDS`."""
+    inside = True
+    for key, (low, high) in FOOT_BOUNDS.items():
+        inside = inside & (foot[key] >= low * (1 - 1e-12)) & (foot[key] <= high * (1 + 1e-12))
+    return np.asarray(inside)
+
+
+def area(foot: dict):
+    """The foot's area c (a + b), m^2 (one foot)."""
+    return foot["foot.length"] * (foot["foot.base_half_width"] + foot["foot.tip_half_width"])
+
+
+def _reward_function(model: FrogModel, reward: str, parameter: float | None):
+    """(reward of a `StrokeResult`, whether it needs the work, the parameter in its units):
+    the cost's unit and the power cap are those of the calibrated model's reference stroke,
+    the same for every design."""
+    if reward not in objectives.OBJECTIVES:
+        raise ValueError(
+            f"reward must be one of {', '.join(objectives.OBJECTIVES)} (got {reward!r})"
+        )
+    needs = objectives.PARAMETERS.get(reward)
+    if needs is None and parameter is not None:
+        raise ValueError(f"reward {reward} takes no parameter (got {parameter!r})")
+    if needs is not None and parameter is None:
+        what = "the cost weight lambda" if needs == "cost_weight" else "the power cap"
+        raise ValueError(f"reward {reward} needs a parameter: {what}")
+    reference = objectives.reference_stroke(model)
+    units = {"reference_work": objectives.reference_work(model, reference)}
+    value = parameter
+    if needs == "power_cap":  # given as a fraction of the reference stroke's peak power
+        fraction = objectives.check_parameter("power cap fraction", parameter, positive=True)
+        value = fraction * float(reference.peak_joint_power)
+        units["reference_peak_joint_power"] = float(reference.peak_joint_power)
+    work = reward not in ("peak_velocity", "glide_velocity", "distance")
+
+    def of(res):
+        return np.asarray(
+            objectives.objective_value(reward, res, value, units["reference_work"]), float
+        )
+
+    return of, work, units
+
+
+def _stroke_box(model: FrogModel):
+    s = model.config.stroke
+    return np.array([0.0, 0.0, -PHASE_RANGE]), np.array(
+        [s.max_translational_velocity, s.max_rotational_velocity, PHASE_RANGE]
+    )
+
+
+def _evaluate(model, of, work, feet: dict, strokes: np.ndarray, progress) -> np.ndarray:
+    """The reward (S, K) of each design (`feet`: key -> (S,)) at its own strokes `strokes`
+    (3, S or 1, K), in chunks of designs, each one batched call."""
+    n_designs, k = len(feet["foot.length"]), strokes.shape[2]
+    values = np.empty((n_designs, k))
+    step = max(1, CHUNK // k)
+    for lo in range(0, n_designs, step):
+        part = slice(lo, min(lo + step, n_designs))
+        mine = strokes[:, part] if strokes.shape[1] > 1 else strokes
+        params = {key: column[part, None] for key, column in feet.items()}
+        res = model.simulate(*mine, params=params, series=False, work=work)
+        values[part] = of(res)
+        progress(part.stop - part.start)
+    return values
+
+
+def _best_strokes(model, of, work, feet: dict, grid, progress) -> tuple[np.ndarray, np.ndarray]:
+    """The best reward of every design (`feet`: key -> (S,)) over strokes, and the stroke
+    reaching it (S, 3): from each design's `STARTS` best strokes of the grid, a pattern
+    search of every design and start at once: the 26 neighbours of the point at its step (a
+    grid spacing to begin with), moving to the best that improves, halving the step where
+    none does, `CLIMB` rounds. (The objectives with a power cap have a ridge along the cap,
+    where a grid's best is not the optimum and steps along the axes alone stall, and more
+    than one local optimum in the phase.)"""
+    low, high = _stroke_box(model)
+    axes = [np.linspace(lo, hi, n) for lo, hi, n in zip(low, high, grid, strict=True)]
+    strokes = np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")])[:, None, :]
+    values = _evaluate(model, of, work, feet, strokes, progress)
+    # Each design climbs from its `STARTS` best grid strokes (its optima may be several).
+    top = np.argsort(-values, axis=1)[:, :STARTS]
+    n_designs, starts = top.shape
+    best = np.take_along_axis(values, top, axis=1).ravel()
+    where = strokes[:, 0, top.ravel()].T
+    feet = {key: np.repeat(column, starts) for key, column in feet.items()}
+    rows = np.arange(len(best))
+    step = np.tile((high - low) / (np.array(grid) - 1), (len(rows), 1))
+    offsets = np.stack([a.ravel() for a in np.meshgrid(*[np.array([-1.0, 0.0, 1.0])] * 3)])
+    offsets = offsets[:, np.any(offsets != 0.0, axis=0)]  # (3, 26)
+    for _ in range(CLIMB):
+        trial = np.clip(
+            where.T[:, :, None] + step.T[:, :, None] * offsets[:, None, :],
+            low[:, None, None],
+            high[:, None, None],
+        )
+        values = _evaluate(model, of, work, feet, trial, lambda n: None)
+        j = np.argmax(values, axis=1)
+        better = values[rows, j] > best
+        best = np.where(better, values[rows, j], best)
+        where = np.where(better[:, None], trial[:, rows, j].T, where)
+        step = np.where(better[:, None], step, 0.5 * step)
+    pick = np.argmax(best.reshape(n_designs, starts), axis=1) + starts * np.arange(n_designs)
+    return best[pick], where[pick]
+
+
+def _polish(model, of, work, to_design, start: np.ndarray, box: np.ndarray):
+    """Nelder-Mead (scipy) from `start` over variables scaled to the unit box `box` (2, d);
+    `to_design(x)` gives (foot keys, stroke) of a point, the foot None outside the plausible
+    box (then the value is worse than any design's). Returns (x, value, evaluations)."""
+    from scipy.optimize import minimize
+
+    span = box[1] - box[0]
+
+    def negative(u):
+        foot, stroke = to_design(box[0] + span * u)
+        if foot is None:
+            return 1e3
+        res = model.simulate(*stroke, params=foot, series=False, work=work)
+        return -float(np.ravel(of(res))[0])
+
+    u0 = (start - box[0]) / span
+    simplex = [u0] + [np.clip(u0 + 0.05 * np.eye(len(u0))[i], 0, 1) for i in range(len(u0))]
+    found = minimize(
+        negative,
+        u0,
+        method="Nelder-Mead",
+        bounds=[(0.0, 1.0)] * len(u0),
+        options={"initial_simplex": simplex, "xatol": 1e-6, "fatol": 1e-10, "maxfev": 3000},
+    )
+    return box[0] + span * found.x, -float(found.fun), int(found.nfev)
+
+
+def _design_record(foot: dict, stroke, value: float) -> dict:
+    a, b, c = (float(np.ravel(foot[key])[0]) for key in FOOT_KEYS)
+    return {
+        "base_half_width_mm": 1e3 * a,
+        "tip_half_width_mm": 1e3 * b,
+        "length_mm": 1e3 * c,
+        "area_cm2": 1e4 * c * (a + b),
+        "base_share": a / (a + b),
+        "stroke": {"trans": float(stroke[0]), "rot": float(stroke[1]), "phase": float(stroke[2])},
+        "tip_speed": c * float(stroke[1]),
+        "reward": value,
+    }
+
+
+def codesign(
+    model: FrogModel,
+    reward: str,
+    constraint: str = "foot_area",
+    parameter: float | None = None,
+    shape_grid: tuple | None = None,
+    stroke_grid: tuple = STROKE_GRID,
+    progress: bool = False,
+) -> dict:
+    """The co-designed foot and stroke for `reward` (a `frog_env.objectives` name; its
+    `parameter`: the cost weight, or the power cap as a fraction of the reference stroke's
+    peak joint power) under `constraint`, beside the calibrated foot of `model` at its own
+    best stroke, and the map of the best reward over the foot's shape (JSON-ready)."""
+    from tqdm import tqdm
+
+    if constraint not in CONSTRAINTS:
+        raise ValueError(f"constraint must be one of {', '.join(CONSTRAINTS)} (got {constraint!r})")
+    start_time = time.perf_counter()
+    of, work, units = _reward_function(model, reward, parameter)
+    calibrated = {
+        key: np.array([getattr(model.config.foot, key.split(".")[1])]) for key in FOOT_KEYS
+    }
+    calibrated_area = float(area(calibrated)[0])
+    shape_grid = tuple(shape_grid or SHAPE_GRID[constraint])
+    lengths = np.linspace(*FOOT_BOUNDS["foot.length"], shape_grid[0])
+    shares = np.linspace(*BASE_SHARE, shape_grid[-1])
+    if constraint == "foot_area":
+        length, share = np.meshgrid(lengths, shares, indexing="ij")
+        feet = foot_of(length, calibrated_area / length, share)
+        y_axis = {"name": "base_share", "label": "share of the width at the ankle, a / (a + b)"}
+        y_values = shares
+    else:
+        low = FOOT_BOUNDS["foot.length"][0] * (
+            FOOT_BOUNDS["foot.base_half_width"][0] + FOOT_BOUNDS["foot.tip_half_width"][0]
+        )
+        high = FOOT_BOUNDS["foot.length"][1] * (
+            FOOT_BOUNDS["foot.base_half_width"][1] + FOOT_BOUNDS["foot.tip_half_width"][1]
+        )
+        areas = np.linspace(low, high, shape_grid[1])
+        length, foot_area, share = np.meshgrid(lengths, areas, shares, indexing="ij")
+        feet = foot_of(length, foot_area / length, share)
+        y_axis = {"name": "area_cm2", "label": "foot area c (a + b), cm^2"}
+        y_values = 1e4 * areas
+    inside = in_box(feet).ravel()
+    flat = {key: values.ravel()[inside] for key, values in feet.items()}
+    bar = tqdm(total=int(inside.sum()) + 1, desc="codesign", unit="design", disable=not progress)
+    best, where = np.full(inside.size, -np.inf), np.zeros((inside.size, 3))
+    best[inside], where[inside] = _best_strokes(model, of, work, flat, stroke_grid, bar.update)
+    best, where = (
+        best.reshape(feet["foot.length"].shape),
+        where.reshape(feet["foot.length"].shape + (3,)),
+    )
+    stroke_low, stroke_high = _stroke_box(model)
+
+    # The map: the best over strokes (and, for foot_mass, over the share) at each cell.
+    cell = best if constraint == "foot_area" else best.max(axis=2)
+    top = np.unravel_index(int(np.argmax(best)), best.shape)
+    grid_value = float(best[top])
+
+    if constraint == "foot_area":
+        box = np.array(
+            [[lengths[0], BASE_SHARE[0], *stroke_low], [lengths[-1], BASE_SHARE[1], *stroke_high]]
+        )
+        start = np.array([length[top], share[top], *where[top]])
+
+        def to_design(x):
+            foot = foot_of(x[0], calibrated_area / x[0], x[1])
+            return (foot if in_box(foot) else None), x[2:]
+    else:
+        box = np.array(
+            [
+                [lengths[0], areas[0], BASE_SHARE[0], *stroke_low],
+                [lengths[-1], areas[-1], BASE_SHARE[1], *stroke_high],
+            ]
+        )
+        start = np.array([length[top], foot_area[top], share[top], *where[top]])
+
+        def to_design(x):
+            foot = foot_of(x[0], x[1] / x[0], x[2])
+            return (foot if in_box(foot) else None), x[3:]
+
+    x, value, evaluations = _polish(model, of, work, to_design, start, box)
+    optimum_foot, optimum_stroke = to_design(x)
+    # The calibrated foot at its own best stroke: the same search over the stroke alone.
+    own, own_stroke = _best_strokes(model, of, work, calibrated, stroke_grid, lambda n: None)
+    stroke_box = np.array([stroke_low, stroke_high])
+    s, own_value, own_evaluations = _polish(
+        model, of, work, lambda s: (calibrated, s), own_stroke[0], stroke_box
+    )
+    bar.update()
+    bar.close()
+    optimum = _design_record(optimum_foot, optimum_stroke, value)
+    own_design = _design_record(calibrated, s, own_value)
+    near = cell >= NEAR * value if value > 0 else cell >= value - abs(value) * (1 - NEAR)
+    return {
+        "reward": reward,
+        "parameter": parameter,
+        "units": units,
+        "constraint": constraint,
+        "constraint_text": CONSTRAINTS[constraint],
+        "foot_bounds_mm": {key: [1e3 * lo, 1e3 * hi] for key, (lo, hi) in FOOT_BOUNDS.items()},
+        "base_share_range": list(BASE_SHARE),
+        "stroke_box": {"low": stroke_low.tolist(), "high": stroke_high.tolist()},
+        "stroke_grid": list(stroke_grid),
+        "shape_grid": list(shape_grid),
+        "calibrated": own_design,
+        "optimum": optimum,
+        "grid_optimum_reward": grid_value,
+        "calibrated_over_optimum": own_value / value if value else None,
+        "length_ratio": own_design["length_mm"] / optimum["length_mm"],
+        "area_ratio": own_design["area_cm2"] / optimum["area_cm2"],
+        "evaluations": {
+            "grid": int(inside.sum()) * int(np.prod(stroke_grid)),
+            "polish": evaluations + own_evaluations,
+        },
+        "map": {
+            "x": {
+                "name": "length_mm",
+                "label": "foot length c, mm",
+                "values": (1e3 * lengths).tolist(),
+            },
+            "y": {**y_axis, "values": y_values.tolist()},
+            "reward": [[float(v) if np.isfinite(v) else None for v in row] for row in cell],
+            "near_optimal": [[bool(v) for v in row] for row in near & np.isfinite(cell)],
+        },
+        "seconds": time.perf_counter() - start_time,
+    }
+
+
+def _design_row(name: str, d: dict) -> str:
+    s = d["stroke"]
+    return (
+        f"| {name} | {d['length_mm']:.1f} | {d['base_half_width_mm']:.2f} | "
+        f"{d['tip_half_width_mm']:.2f} | {d['area_cm2']:.2f} | {d['base_share']:.3f} | "
+        f"{s['trans']:.3f}, {s['rot']:.1f}, {s['phase']:+.3f} | {d['tip_speed']:.2f} | "
+        f"{d['reward']:.5g} |"
+    )
+
+
+def codesign_markdown(r: dict) -> str:
+    """The report of a `codesign` record, made from the record alone."""
+    parameter = "" if r["parameter"] is None else f" (parameter {r['parameter']:g})"
+    own, best = r["calibrated"], r["optimum"]
+    ratio = r["calibrated_over_optimum"]
+    lines = [
+        f"# Co-design of foot and stroke: {r['reward']}{parameter}, constraint {r['constraint']}",
+        "",
+        f"Constraint: {r['constraint_text']}. Foot box (mm): "
+        + ", ".join(
+            f"{k.split('.')[1]} {lo:g}-{hi:g}" for k, (lo, hi) in r["foot_bounds_mm"].items()
+        )
+        + f"; share of the width at the ankle {r['base_share_range'][0]:g}-"
+        f"{r['base_share_range'][1]:g}. Strokes from rest, trans 0-{r['stroke_box']['high'][0]:g} "
+        f"m/s, rot 0-{r['stroke_box']['high'][1]:g} rad/s, phase "
+        f"{r['stroke_box']['low'][2]:g}..{r['stroke_box']['high'][2]:g}; grid "
+        f"{'x'.join(map(str, r['shape_grid']))} shapes x {'x'.join(map(str, r['stroke_grid']))} "
+        f"strokes ({r['evaluations']['grid']} strokes), then Nelder-Mead over shape and stroke "
+        f"({r['evaluations']['polish']} strokes); {r['seconds']:.1f} s.",
+        "",
+        "| foot | length mm | a mm | b mm | area cm^2 | a / (a + b) | stroke (trans m/s, rot "
+        "rad/s, phase) | tip speed c W_r, m/s | reward |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        _design_row("calibrated *Xenopus*, its best stroke", own),
+        _design_row("co-designed", best),
+        "",
+        f"- The calibrated foot at its best stroke reaches {ratio:.4f} of the co-designed optimum"
+        f" ({'within' if ratio >= NEAR else 'outside'} the {NEAR:g} band of the map).",
+        f"- Its length is {r['length_ratio']:.3f} x the co-designed foot's, its area "
+        f"{r['area_ratio']:.3f} x, its share of the width at the ankle {own['base_share']:.3f} "
+        f"against {best['base_share']:.3f}.",
+        f"- The grid's best cell reached {r['grid_optimum_reward']:.5g}; the polish "
+        f"{best['reward']:.5g}.",
+        "",
+        "`codesign_map.png`: the best reward over strokes at each foot shape, the calibrated foot "
+        "and the optimum marked, the designs within "
+        f"{NEAR:g} of the optimum outlined.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def reward_map(r: dict, path: str | Path) -> None:
+    """The map of the record's best reward over the foot's shape, with units."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    m = r["map"]
+    x, y = np.array(m["x"]["values"]), np.array(m["y"]["values"])
+    z = np.array([[np.nan if v is None else v for v in row] for row in m["reward"]]).T
+    fig = Figure(figsize=(6.4, 4.8), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    mesh = ax.pcolormesh(x, y, z, shading="auto", cmap="viridis")
+    unit = UNITS.get(r["reward"], "m/s")
+    fig.colorbar(mesh, ax=ax, label=f"best {r['reward']} over strokes, {unit}")
+    level = NEAR * r["optimum"]["reward"]
+    if np.nanmin(z) < level < np.nanmax(z):
+        ax.contour(x, y, z, levels=[level], colors="white", linewidths=1.0)
+    key = m["y"]["name"]
+    for d, marker, label in (
+        (r["calibrated"], "o", "calibrated Xenopus"),
+        (r["optimum"], "*", "co-designed"),
+    ):
+        ax.plot(d["length_mm"], d[key], marker, color="red", markersize=10, label=label)
+    ax.set_xlabel(m["x"]["label"])
+    ax.set_ylabel(m["y"]["label"])
+    ax.set_title(
+        f"{r['reward']}, {r['constraint']} (white: within {NEAR:g} of the optimum)", fontsize=9
+    )
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp)
+
+
+def write_report(record: dict, out: str | Path) -> None:
+    """`codesign.json` (the record), `codesign.md` and `codesign_map.png` in `out`."""
+    out = Path(out)
+    write_json(out / "codesign.json", record)
+    write_text(out / "codesign.md", codesign_markdown(record))
+    reward_map(record, out / "codesign_map.png")
