@@ -196,6 +196,8 @@ COMMANDS = {
     "sensitivity": ["sensitivity", "--stroke", "pure_rotation", "--draws", "0"],
     "train": ["train", "--config", "tiny.yaml", "--timesteps", "512", "--out", "OUT"],
     "animate": ["animate", "--trans", "0.4", "--rot", "30", "--out", "OUT.gif"],
+    "codesign": ["codesign", "--reward", "peak_velocity", "--stroke-grid", "3", "3", "3"]
+    + ["--out", "OUT"],
 }
 
 

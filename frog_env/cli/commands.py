@@ -256,8 +256,6 @@ def cmd_optimize(args) -> None:
 
 
 def cmd_codesign(args) -> None:
-    import sys
-
     from ..research import codesign
 
     _output_folder(args.out)
@@ -273,7 +271,6 @@ def cmd_codesign(args) -> None:
             args.constraint,
             args.parameter,
             stroke_grid=tuple(args.stroke_grid or codesign.STROKE_GRID),
-            progress=not args.quiet and sys.stdout.isatty(),
         )
     except ValueError as exc:  # the reward or its parameter
         raise UsageError(str(exc)) from None

@@ -231,7 +231,6 @@ def _add_codesign_parser(sub) -> None:
         metavar=("NT", "NR", "NP"),
         help="grid steps of trans, rot, phase (default 9 9 9)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=commands.cmd_codesign)
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import objectives
+from .. import objectives, progress
 from ..io import atomic_path, write_json, write_text
 from ..model import FrogModel
 
@@ -110,9 +110,9 @@ def _stroke_box(model: FrogModel):
     )
 
 
-def _evaluate(model, of, work, feet: dict, strokes: np.ndarray, progress) -> np.ndarray:
+def _evaluate(model, of, work, feet: dict, strokes: np.ndarray, advance) -> np.ndarray:
     """The reward (S, K) of each design (`feet`: key -> (S,)) at its own strokes `strokes`
-    (3, S or 1, K), in chunks of designs, each one batched call."""
+    (3, S or 1, K), in chunks of designs, each one batched call; `advance(designs done)`."""
     n_designs, k = len(feet["foot.length"]), strokes.shape[2]
     values = np.empty((n_designs, k))
     step = max(1, CHUNK // k)
@@ -122,22 +122,23 @@ def _evaluate(model, of, work, feet: dict, strokes: np.ndarray, progress) -> np.
         params = {key: column[part, None] for key, column in feet.items()}
         res = model.simulate(*mine, params=params, series=False, work=work)
         values[part] = of(res)
-        progress(part.stop - part.start)
+        advance(part.stop - part.start)
     return values
 
 
-def _best_strokes(model, of, work, feet: dict, grid, progress) -> tuple[np.ndarray, np.ndarray]:
+def _best_strokes(model, of, work, feet: dict, grid, advance) -> tuple[np.ndarray, np.ndarray]:
     """The best reward of every design (`feet`: key -> (S,)) over strokes, and the stroke
     reaching it (S, 3): from each design's `STARTS` best strokes of the grid, a pattern
     search of every design and start at once: the 26 neighbours of the point at its step (a
     grid spacing to begin with), moving to the best that improves, halving the step where
     none does, `CLIMB` rounds. (The objectives with a power cap have a ridge along the cap,
     where a grid's best is not the optimum and steps along the axes alone stall, and more
-    than one local optimum in the phase.)"""
+    than one local optimum in the phase.) `advance(n)`: n of the designs' 1 + `CLIMB` rounds
+    done."""
     low, high = _stroke_box(model)
     axes = [np.linspace(lo, hi, n) for lo, hi, n in zip(low, high, grid, strict=True)]
     strokes = np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")])[:, None, :]
-    values = _evaluate(model, of, work, feet, strokes, progress)
+    values = _evaluate(model, of, work, feet, strokes, advance)
     # Each design climbs from its `STARTS` best grid strokes (its optima may be several).
     top = np.argsort(-values, axis=1)[:, :STARTS]
     n_designs, starts = top.shape
@@ -160,6 +161,7 @@ def _best_strokes(model, of, work, feet: dict, grid, progress) -> tuple[np.ndarr
         best = np.where(better, values[rows, j], best)
         where = np.where(better[:, None], trial[:, rows, j].T, where)
         step = np.where(better[:, None], step, 0.5 * step)
+        advance(n_designs)
     pick = np.argmax(best.reshape(n_designs, starts), axis=1) + starts * np.arange(n_designs)
     return best[pick], where[pick]
 
@@ -212,14 +214,11 @@ def codesign(
     parameter: float | None = None,
     shape_grid: tuple | None = None,
     stroke_grid: tuple = STROKE_GRID,
-    progress: bool = False,
 ) -> dict:
     """The co-designed foot and stroke for `reward` (a `frog_env.objectives` name; its
     `parameter`: the cost weight, or the power cap as a fraction of the reference stroke's
     peak joint power) under `constraint`, beside the calibrated foot of `model` at its own
     best stroke, and the map of the best reward over the foot's shape (JSON-ready)."""
-    from tqdm import tqdm
-
     if constraint not in CONSTRAINTS:
         raise ValueError(f"constraint must be one of {', '.join(CONSTRAINTS)} (got {constraint!r})")
     start_time = time.perf_counter()
@@ -250,7 +249,8 @@ def codesign(
         y_values = 1e4 * areas
     inside = in_box(feet).ravel()
     flat = {key: values.ravel()[inside] for key, values in feet.items()}
-    bar = tqdm(total=int(inside.sum()) + 1, desc="codesign", unit="design", disable=not progress)
+    rounds = int(inside.sum()) * (1 + CLIMB) + 1  # the designs' grid and climbs, the polish
+    bar = progress.bar(total=rounds, desc="codesign", unit="design-round")
     best, where = np.full(inside.size, -np.inf), np.zeros((inside.size, 3))
     best[inside], where[inside] = _best_strokes(model, of, work, flat, stroke_grid, bar.update)
     best, where = (
@@ -317,7 +317,8 @@ def codesign(
         "length_ratio": own_design["length_mm"] / optimum["length_mm"],
         "area_ratio": own_design["area_cm2"] / optimum["area_cm2"],
         "evaluations": {
-            "grid": int(inside.sum()) * int(np.prod(stroke_grid)),
+            "grid": (int(inside.sum()) + 1) * int(np.prod(stroke_grid)),
+            "climb": (int(inside.sum()) + 1) * STARTS * 26 * CLIMB,
             "polish": evaluations + own_evaluations,
         },
         "map": {
@@ -361,8 +362,9 @@ def codesign_markdown(r: dict) -> str:
         f"m/s, rot 0-{r['stroke_box']['high'][1]:g} rad/s, phase "
         f"{r['stroke_box']['low'][2]:g}..{r['stroke_box']['high'][2]:g}; grid "
         f"{'x'.join(map(str, r['shape_grid']))} shapes x {'x'.join(map(str, r['stroke_grid']))} "
-        f"strokes ({r['evaluations']['grid']} strokes), then Nelder-Mead over shape and stroke "
-        f"({r['evaluations']['polish']} strokes); {r['seconds']:.1f} s.",
+        f"strokes ({r['evaluations']['grid']} strokes), a pattern search of each design's best "
+        f"stroke ({r['evaluations']['climb']}), then Nelder-Mead over shape and stroke "
+        f"({r['evaluations']['polish']}); {r['seconds']:.1f} s.",
         "",
         "| foot | length mm | a mm | b mm | area cm^2 | a / (a + b) | stroke (trans m/s, rot "
         "rad/s, phase) | tip speed c W_r, m/s | reward |",
