@@ -16,9 +16,10 @@ Public names (everything other modules may use; the rest is internal):
   takes 1-D float64 arrays as they are. Keep them inside `FrogModel.operating_range()`.
 - For compiled callers (the env's numba bookkeeping): `glide(v, duration, params)`, a numba
   function callable from other numba code, and `Parameters`, the record it takes
-  (`FrogModel.params`). numba types a plain tuple faster than a NamedTuple at a call from
-  Python: pass `tuple(model.params)` and rebuild it inside compiled code as
-  `Parameters(*values)`.
+  (`FrogModel.params`); `stroke_parameters(p, table, j)`, the `Parameters` of stroke j of a
+  `StrokeParameters.table` (`p` itself where the table is None). numba types a plain tuple
+  faster than a NamedTuple at a call from Python: pass `tuple(model.params)` and rebuild it
+  inside compiled code as `Parameters(*values)`.
 """
 
 from __future__ import annotations
@@ -44,7 +45,9 @@ from .strokes import (
     WORK_FIELDS,
     StrokeParameters,
     StrokeResult,
+    broadcast_shape,
     derived_series,
+    field_reference,
     index_text,
     kernel_parameters,
     leg_parameters,
@@ -53,6 +56,8 @@ from .strokes import (
 )
 
 glide = njit(dynamics.glide)  # (velocity at the end, distance) of a passive glide, elementwise
+# Stroke j's `Parameters` of a `StrokeParameters.table` (None: the model's own), from compiled code.
+stroke_parameters = dynamics.stroke_parameters
 
 __all__ = [
     "FrogModel",
@@ -65,6 +70,7 @@ __all__ = [
     "LegParameters",
     "StrokeParameters",
     "glide",
+    "stroke_parameters",
     "load_model",
     "OPERATING_RANGE",
     "field_reference",
@@ -125,16 +131,18 @@ class FrogModel:
         params: physical parameters of each stroke, by config key (any number of the fluid,
         body, foot, stroke and leg sections, `config.physical_keys()`), e.g. ``{"foot.length":
         np.linspace(0.02, 0.04, 5)}``: numbers or arrays that broadcast with the strokes (and
-        widen the batch); the others are this model's. One compiled call for the whole batch;
-        each stroke gives what a model made for its own parameters gives (to rounding), the
-        derived quantities (the widths Eq. 1-2 take under `readings.widths`, the leg's
-        inertias, ...) made from them by the same functions. Each value is checked as in a
-        config file, and the operating range and the leg's reach hold per stroke (the step is
-        each stroke's duration / `numerics.steps`); errors name the key or input and the
-        stroke's index, e.g. ``foot.length[3] must be > 0 (got -0.01)``. The result's `t` is
-        per stroke (batch shape + time axis) where the duration varies, and the given keys
-        are fields of the result (`res["foot.length"]`, batch shape). Readings and numerics
-        hold for the whole model: make another (`with_overrides`) to vary them.
+        widen the batch); the others are this model's. Or a `StrokeParameters` made by
+        `stroke_parameters` (checked once, for strokes called many times). One compiled call
+        for the whole batch; each stroke gives what a model made for its own parameters gives
+        (to rounding), the derived quantities (the widths Eq. 1-2 take under
+        `readings.widths`, the leg's inertias, ...) made from them by the same functions.
+        Each value is checked as in a config file, and the operating range and the leg's
+        reach hold per stroke (the step is each stroke's duration / `numerics.steps`);
+        errors name the key or input and the stroke's index, e.g. ``foot.length[3] must be >
+        0 (got -0.01)``. The result's `t` is per stroke (batch shape + time axis) where the
+        duration varies, and the given keys are fields of the result (`res["foot.length"]`,
+        batch shape). Readings and numerics hold for the whole model: make another
+        (`with_overrides`) to vary them (docs/numerics.md §10).
         """
         inputs, shape = stroke_inputs(trans, rot, phase, v0)
         if params is not None:
@@ -159,11 +167,11 @@ class FrogModel:
         a batch of `shape` (default: the values' own broadcast shape): what
         `simulate_batch` takes, made once for many calls (the vector env's population)."""
         arrays = parameter_arrays(params)
-        own_shape = _broadcast_shape({key: a.shape for key, a in arrays.items()}, "params")
+        own_shape = broadcast_shape({key: a.shape for key, a in arrays.items()}, "params")
         if shape is None:
             shape = own_shape
         shape = tuple(shape)
-        _broadcast_shape({"params": own_shape, "batch": shape}, "params and the batch", shape)
+        broadcast_shape({"params": own_shape, "batch": shape}, "params and the batch", shape)
         return StrokeParameters(
             arrays, shape, self._values, self.config.readings, self.config.leg.segment_inertia
         )
@@ -171,16 +179,31 @@ class FrogModel:
     def _with_parameters(self, inputs, shape, params):
         """The (4, n) inputs broadcast with `params`, the batch's shape, and its
         `StrokeParameters`."""
-        arrays = parameter_arrays(params)
-        shapes = {"strokes": shape, **{key: a.shape for key, a in arrays.items()}}
-        batch = _broadcast_shape(shapes, "stroke inputs and params")
+        made = params if isinstance(params, StrokeParameters) else None
+        arrays = parameter_arrays(params) if made is None else made.given
+        own_shape = () if made is not None and made.shared else None
+        shapes = {
+            "strokes": shape,
+            **{key: own_shape or a.shape for key, a in arrays.items()},
+        }
+        if made is not None and not made.shared:
+            shapes = {"strokes": shape, "params": made.shape}
+        batch = broadcast_shape(shapes, "stroke inputs and params")
         if batch != shape:
             aligned = inputs.reshape((4,) + (1,) * (len(batch) - len(shape)) + shape)
             inputs = np.broadcast_to(aligned, (4, *batch)).reshape(4, -1)
-        own = StrokeParameters(
-            arrays, batch, self._values, self.config.readings, self.config.leg.segment_inertia
-        )
-        return inputs, batch, own
+        if made is None:
+            made = StrokeParameters(
+                arrays, batch, self._values, self.config.readings, self.config.leg.segment_inertia
+            )
+        elif made.shape != batch:
+            if not made.shared:
+                raise ValueError(
+                    f"params made for a batch of shape {made.shape} cannot serve strokes of "
+                    f"shape {batch}"
+                )
+            made = made.reshaped(batch)
+        return inputs, batch, made
 
     def operating_range(self) -> dict[str, tuple[float, float]]:
         """The validated (low, high) of `trans` (m/s), `rot` (rad/s) and `v0` (m/s) at this
@@ -401,18 +424,6 @@ class FrogModel:
         return reference_stroke(self.params, trans, rot, np.pi * phase, v0, rtol=rtol)
 
 
-def _broadcast_shape(shapes: dict[str, tuple], what: str, target: tuple | None = None) -> tuple:
-    """The shape `shapes` broadcast to (to `target` where given), or a one-line error."""
-    try:
-        shape = np.broadcast_shapes(*shapes.values())
-        if target is not None and np.broadcast_shapes(shape, target) != target:
-            raise ValueError
-    except ValueError:
-        listed = ", ".join(f"{name}{shape}" for name, shape in shapes.items())
-        raise ValueError(f"{what} do not broadcast together: {listed}") from None
-    return shape
-
-
 def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:
     """A model from the shipped defaults, overridden by a YAML file or a mapping. The
     defaults' own model is made once a process and shared by every env: leave its attributes
@@ -423,24 +434,3 @@ def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> F
 @functools.cache
 def _shipped_model() -> FrogModel:
     return FrogModel(load_config())
-
-
-def field_reference() -> str:
-    """Every result field with its unit and meaning, as Markdown: docs/fields.md is this
-    text (`frogswim configs --fields`; tests/test_config.py keeps the two equal)."""
-    lines = [
-        "# Result fields",
-        "",
-        "Generated by `frogswim configs --fields` from `frog_env.model.SUMMARY_FIELDS` and",
-        "`SERIES_FIELDS`. Every summary is also a column of `frogswim sweep`'s `sweep.csv`",
-        "and a key of `frogswim stroke --json`.",
-        "",
-    ]
-    for title, group in (
-        ("Per stroke (`SUMMARY_FIELDS`)", SUMMARY_FIELDS),
-        ("Per sample (`SERIES_FIELDS`, with `series=True`)", SERIES_FIELDS),
-    ):
-        lines += [f"## {title}", "", "| field | unit | meaning |", "| --- | --- | --- |"]
-        lines += [f"| `{name}` | {unit} | {meaning} |" for name, (unit, meaning) in group.items()]
-        lines.append("")
-    return "\n".join(lines)

@@ -69,7 +69,7 @@ def test_after_stroke_for_every_reward():
         for strokes_done in (0, 1, 2):
             stroke = tuple(rng.uniform(0.05, 1.0, 6))
             episode = tuple(rng.uniform(0.0, 1.0, 3))
-            task = (3, code, 0.5, 0.3, 0.01, 0.2, 0.04)
+            task = (3, code, 0.5, 0.3, 0.01, 0.2)
             glide_time = float(rng.uniform(0.0, 0.5))
             results = []
             for build in (aot_build, jit_build):

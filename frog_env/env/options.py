@@ -7,11 +7,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..config import ConfigError, checked_values, physical_keys
 from ..objectives import check_parameter
 from .rewards import REWARDS
 from .rules import PHASE_RANGE, SPEED_BOUND
@@ -28,6 +30,39 @@ def _finite(value) -> bool:
         return _real(value) and math.isfinite(value)
     except OverflowError:  # an int beyond float's range
         return False
+
+
+# The action box is the env's: the largest foot velocities are not drawn per frog.
+NOT_RANDOMIZED = ("stroke.max_translational_velocity", "stroke.max_rotational_velocity")
+
+
+def parameter_ranges(randomize) -> tuple[tuple[str, float, float], ...]:
+    """`randomize` (physical key -> (low, high), as `config.physical_keys()` names them) as
+    ((key, low, high), ...) in its order, each bound a valid value of its key."""
+    if randomize is None:
+        return ()
+    if not isinstance(randomize, Mapping):
+        raise ValueError(
+            f"randomize must be a mapping of physical keys to (low, high) ranges "
+            f"(got {randomize!r})"
+        )
+    ranges = []
+    for key, bounds in randomize.items():
+        if key in NOT_RANDOMIZED:
+            raise ValueError(f"randomize: {key} sets the action box, which is not drawn per frog")
+        if key not in physical_keys():
+            checked_values(str(key), 0.0)  # the config's own error for a key it does not know
+        values = None if isinstance(bounds, (str, bytes, Mapping)) else np.asarray(bounds)
+        if values is None or values.shape != (2,):
+            raise ValueError(f"randomize[{key!r}] must be a (low, high) pair (got {bounds!r})")
+        try:
+            low, high = (float(x) for x in checked_values(key, values))
+        except ConfigError as exc:
+            raise ValueError(f"randomize: {exc}") from None
+        if not low <= high:
+            raise ValueError(f"randomize[{key!r}] must have low <= high (got {bounds!r})")
+        ranges.append((key, low, high))
+    return tuple(ranges)
 
 
 def speed_range(start_speed) -> tuple[float, float]:
@@ -61,6 +96,8 @@ class EnvOptions:
     power_cap: float | None = None
     glide_action: bool = False
     max_glide: float = 0.5
+    randomize: Any = None  # physical key -> (low, high): drawn per episode (and per env)
+    observe_params: bool = False
 
     @classmethod
     def of(cls, options: dict[str, Any]) -> EnvOptions:
@@ -107,6 +144,11 @@ class EnvOptions:
                 f"glide_duration must be 0 with glide_action=True, whose action "
                 f"sets each glide (got {self.glide_duration!r})"
             )
+        if not isinstance(self.observe_params, (bool, np.bool_)):
+            raise ValueError(f"observe_params must be True or False (got {self.observe_params!r})")
+        ranges = parameter_ranges(self.randomize)
+        if self.observe_params and not ranges:
+            raise ValueError("observe_params=True needs parameters to observe: set randomize")
         cap = self.power_cap
         normalised = {
             "strokes": int(strokes),
@@ -118,6 +160,8 @@ class EnvOptions:
             "power_cap": None if cap is None else check_parameter("power_cap", cap, positive=True),
             "glide_action": bool(self.glide_action),
             "max_glide": float(self.max_glide),
+            "randomize": ranges,
+            "observe_params": bool(self.observe_params),
         }
         for name, value in normalised.items():
             object.__setattr__(self, name, value)

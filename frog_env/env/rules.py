@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..compile.jit import njit
-from ..model import Parameters, glide
+from ..model import Parameters, glide, stroke_parameters
 from .rewards import RewardTerms, Step, reward_value
 
 PHASE_RANGE = 0.5  # the action's phase spans [-0.5, 0.5] of the stroke
@@ -48,7 +48,6 @@ class Task(NamedTuple):
     cost_weight: float
     reference_work: float  # J (1.0 where unused)
     power_cap: float  # W (1.0 where unused)
-    duration: float  # of a stroke, s
 
 
 class StrokeOutcome(NamedTuple):
@@ -149,18 +148,19 @@ def observe(speed, strokes_left, peak_velocity, glide_velocity, out, row):
 def after_stroke(strokes_done, glide_time, stroke, episode, task, p_values, obs, row):
     """The `AfterStroke` of a stroke (the fields of the record, as a plain tuple), and the
     observation into row `row` of `obs`. `stroke` is a `StrokeOutcome`, `episode` the
-    `Episode` before it, `task` the `Task`, `p_values` the model's `Parameters`. A glide of
-    `glide_time` s (`frog_env.model.glide`) follows every stroke but the episode's last."""
-    s, e, t = StrokeOutcome(*stroke), Episode(*episode), Task(*task)
+    `Episode` before it, `task` the `Task`, `p_values` the frog's `Parameters` (a plain tuple,
+    or the record). A glide of `glide_time` s (`frog_env.model.glide`) follows every stroke
+    but the episode's last."""
+    s, e, t, p = StrokeOutcome(*stroke), Episode(*episode), Task(*task), Parameters(*p_values)
     done = strokes_done + 1
     terminated = done >= t.strokes
     speed, glide_distance = s.glide_velocity, 0.0
     if terminated:
         glide_time = 0.0
     elif glide_time > 0.0:
-        speed, glide_distance = glide(s.glide_velocity, glide_time, Parameters(*p_values))
+        speed, glide_distance = glide(s.glide_velocity, glide_time, p)
     swum = s.distance + glide_distance
-    time = t.duration + glide_time
+    time = p.duration + glide_time
     step = Step(
         s.peak_velocity,
         s.glide_velocity,
@@ -214,10 +214,13 @@ def strokes_of_actions(actions, speed, rules):
 
 
 @njit
-def after_strokes(strokes_done, glides, outcomes, episodes, task, p_values):
+def after_strokes(strokes_done, glides, outcomes, episodes, task, p_values, table):
     """`after_stroke` over n envs: `outcomes` (6, n) and `episodes` (3, n) hold the rows of
-    `StrokeOutcome` and `Episode`. Returns the `AfterStroke` fields as arrays (n,), in its
-    order, and the observations (n, 4)."""
+    `StrokeOutcome` and `Episode`; env i's `Parameters` are `stroke_parameters(p_values,
+    table, i)` (`table`: None where the envs share `p_values`, else the frogs' own,
+    `StrokeParameters.table`). Returns the `AfterStroke` fields as arrays (n,), in its order,
+    and the observations (n, 4)."""
+    p = Parameters(*p_values)
     n = glides.shape[0]
     done, terminated = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
     floats = np.empty((N_AFTER_FLOATS, n))  # AfterStroke's float fields, in its order
@@ -237,7 +240,7 @@ def after_strokes(strokes_done, glides, outcomes, episodes, task, p_values):
                 ),
                 (episodes[0, i], episodes[1, i], episodes[2, i]),
                 task,
-                p_values,
+                stroke_parameters(p, table, i),
                 obs,
                 i,
             )

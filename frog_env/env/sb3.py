@@ -32,7 +32,8 @@ class FrogSwimVecEnv(VecEnv):
 
     def reset(self) -> np.ndarray:
         obs, info = self.vector_env.reset(seed=self._seeds)
-        self.reset_infos = [{"v0": float(v)} for v in info["v0"]]
+        keys = [k for k in info if not k.startswith("_")]  # v0 and the frogs' parameters
+        self.reset_infos = [dict(zip(keys, row, strict=True)) for row in _rows(info, keys)]
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -48,13 +49,19 @@ class FrogSwimVecEnv(VecEnv):
         rows = np.array([info[k] for k in keys]).T.tolist()  # one conversion for all
         infos = [dict(zip(keys, row, strict=True)) for row in rows]
         speeds = self.vector_env.speeds
+        frogs = self.vector_env.params
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = last_obs[i]
             self.reset_infos[i] = {"v0": float(speeds[i])}
+            self.reset_infos[i].update((key, float(values[i])) for key, values in frogs.items())
         for env_info, was_clipped in zip(infos, clipped, strict=True):
             env_info["action_clipped"] = was_clipped
             env_info["TimeLimit.truncated"] = False  # episodes end by termination only
         return obs, rewards.astype(np.float32), dones, infos
+
+    def set_params(self, values: dict[str, Any] | None, indices: VecEnvIndices = None) -> None:
+        """`FrogSwimVectorEnv.set_params` of the envs of `indices` (None: all)."""
+        self.vector_env.set_params(values, None if indices is None else self._target(indices))
 
     def close(self) -> None:
         self.vector_env.close()
@@ -95,3 +102,8 @@ class FrogSwimVecEnv(VecEnv):
 
     def env_is_wrapped(self, wrapper_class, indices: VecEnvIndices = None) -> list[bool]:
         return [False] * len(self._target(indices))
+
+
+def _rows(info: dict, keys: list[str]) -> list[list[float]]:
+    """Per env, the values of `keys` of a batched info, as floats."""
+    return np.array([info[k] for k in keys], dtype=float).T.tolist()

@@ -76,6 +76,8 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
 
     Speeds are clipped to +-10 m/s, far beyond any stroke of the model (`info` keeps the
     unclipped values).
+    With `observe_params=True`, one more entry per key of `randomize`, in its order: the
+    frog's value mapped from its (low, high) range to [-1, 1] (0 where low = high).
 
     ## Rewards
     One term, chosen by `reward`, of the stroke just swum (all from `model.simulate`;
@@ -143,7 +145,17 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     ## Starting State
     The body's speed is `start_speed` (default 0: from rest, as in all the paper's
     sweeps), or uniform in a `(low, high)` range drawn from the env's seeded generator.
-    Nothing else is random: the dynamics are deterministic.
+    With `randomize` (domain randomisation), each episode is a new frog: every key drawn
+    uniformly in its range from the same generator, after the speed, in `randomize`'s order
+    (a vector env's sub-env i draws as a single env seeded alike). The frog's parameters
+    are those of `model.simulate(..., params=...)` (any number of the fluid, body, foot,
+    stroke and leg sections but the action box's `stroke.max_*`: docs/numerics.md §10); the
+    other keys, the readings, the rewards' reference stroke and the power cap stay the
+    model's, and the top view draws the model's frog. `info` holds the frog's values at reset
+    and after each stroke (`info["foot.length"]`). `env.unwrapped.set_params(values,
+    indices=None)` sets them directly (IsaacGymEnvs #46): from now on and across resets,
+    instead of the draws, until `set_params(None)`; with `observe_params`, an observed key
+    only within its range. Nothing else is random: the dynamics are deterministic.
 
     ## Episode End
     ### Termination
@@ -173,13 +185,17 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     | `power_cap`      | float or None   | `None`            | W, power-limited reward (4)       |
     | `glide_action`   | bool            | `False`           | action 3 sets each glide (5)      |
     | `max_glide`      | float           | `0.5`             | s, longest glide of action 3 (6)  |
+    | `randomize`      | dict or None    | `None`            | key -> (low, high), a frog each (7) |
+    | `observe_params` | bool            | `False`           | observe the frog's values         |
 
     (1) 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in [-0.5, 0.5];
     action 2 then ignored. (4) in watts, a peak joint power; None: half the reference
     stroke's peak joint power P_ref (6.84 W at the shipped config, so 3.42 W;
     `objectives.reference_stroke(model).peak_joint_power`). docs/biology.md gives caps as
     fractions f of P_ref: pass `power_cap=f * P_ref`. (5) a
-    stroke-and-glide rhythm. (6) in (0, 10]. `config=None` is the shipped defaults;
+    stroke-and-glide rhythm. (6) in (0, 10]. (7) physical config keys (Starting State), each
+    range within the key's allowed values; the strongest strokes are checked at the ranges'
+    corners when the env is made. `config=None` is the shipped defaults;
     `start_speed` and `target_speed` lie in [0, 10] m/s; `cost_weight` is any finite number.
 
     ## Version History
@@ -195,13 +211,43 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
         self._speed, self._strokes_done, self._last_stroke = 0.0, 0, None
         self._episode = (0.0, 0.0, 0.0)  # an `rules.Episode`: distance, time, joint work
         self._renderer = None
+        self._fixed: dict[str, float] = {}  # set_params' values, held across resets
+        self._params: dict[str, float] = {}  # the parameters in force that are not the model's
+        self._frog = None  # their `StrokeParameters`, None for the model's own
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         low, high = self._options.start_speed
         self._speed = float(self.np_random.uniform(low, high)) if high > low else low
         self._strokes_done, self._last_stroke, self._episode = 0, None, (0.0, 0.0, 0.0)
-        return first_observations(np.array([self._speed]))[0], {"v0": self._speed}
+        if self._options.randomize:
+            self._use_params(self.draw_params(self.np_random, self._fixed))
+        elif self._params != self._fixed:
+            self._use_params(dict(self._fixed))
+        obs = first_observations(np.array([self._speed]))
+        return self.with_params(obs, self._params)[0], {"v0": self._speed, **self._params}
+
+    def set_params(self, values: dict[str, Any] | None, indices=None) -> None:
+        """Set the frog's physical parameters (physical config key -> number, as
+        `simulate(..., params=...)` takes) from now on, across resets, instead of their
+        `randomize` draws; None: back to the draws (and the model's values) at the next reset.
+        `indices` (None or 0) is for the vector env's signature."""
+        if indices not in (None, 0, [0]):
+            raise ValueError(
+                f"a single env has one frog: indices must be None or 0 (got {indices!r})"
+            )
+        if values is None:
+            self._fixed = {}
+            return
+        arrays = self.checked_params(values)
+        if any(a.size != 1 for a in arrays.values()):
+            raise ValueError(f"set_params: one value per key for a single env (got {values!r})")
+        self._fixed.update((key, float(a.ravel()[0])) for key, a in arrays.items())
+        self._use_params({**self._params, **self._fixed})
+
+    def _use_params(self, values: dict[str, float]) -> None:
+        self._params = values
+        self._frog = self._model.stroke_parameters(values) if values else None
 
     def step(self, action):
         if self._strokes_done >= self._options.strokes:
@@ -216,8 +262,9 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
         trans, rot, phase, glide_time, clipped = stroke_of_action(
             float(values[0]), float(values[1]), float(values[2]), a3, self._rules
         )
+        frog = self._frog
         info = self._model.simulate(
-            trans, rot, phase, self._speed, series=False, work=self._with_work
+            trans, rot, phase, self._speed, series=False, work=self._with_work, params=frog
         ).summary()
         obs = np.empty((1, N_OBSERVATIONS), dtype=np.float32)
         after = AfterStroke._make(
@@ -227,11 +274,12 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
                 self.outcome(info),
                 self._episode,
                 self._task,
-                self._p_values,
+                self._p_values if frog is None else frog.p_values,
                 obs,
                 0,
             )
         )
+        obs = self.with_params(obs, self._params)
         self._strokes_done, self._speed = after.strokes_done, after.end_speed
         self._episode = (after.episode_distance, after.episode_time, after.episode_joint_work)
         self._last_stroke = (trans, rot, phase)

@@ -28,28 +28,56 @@ POWER_CAP_FRACTION = 0.5  # default power_cap: this fraction of the reference st
 _STRONGEST_STROKES_CHECKED: set[tuple] = set()
 
 
+MAX_CORNERS = 1024  # parameter sets of `randomize` checked when the env is made
+
+
+def range_corners(ranges) -> dict[str, np.ndarray]:
+    """Parameter sets at the corners of the `randomize` box ((key, low, high), ...), by key:
+    every corner for up to 10 keys; else each key at its bounds with the others at theirs
+    both ways, and seeded random corners, `MAX_CORNERS` in all."""
+    k = len(ranges)
+    if k <= 10:
+        corners = np.array(np.meshgrid(*[[0, 1]] * k, indexing="ij")).reshape(k, -1).T
+    else:
+        lows, highs = np.zeros((1, k)), np.ones((1, k))
+        alone = np.vstack([lows, highs, 1 - np.eye(k), np.eye(k)])
+        drawn = np.random.default_rng(0).integers(0, 2, (MAX_CORNERS - len(alone), k))
+        corners = np.vstack([alone, drawn])
+    return {
+        key: np.where(corners[:, j] == 1, high, low) for j, (key, low, high) in enumerate(ranges)
+    }
+
+
 def check_strongest_strokes(
-    model: FrogModel, fixed_phase: float | None, start_speed: float, work: bool
+    model: FrogModel, fixed_phase: float | None, start_speed: float, work: bool, ranges=()
 ) -> None:
     """Refuse a config whose action box reaches strokes beyond the model now, rather than
-    mid-training. Each case is simulated once a process: every env of a vector env or of
-    AsyncVectorEnv's forked workers would check the same strokes."""
-    case = (type(model), model.config, fixed_phase, start_speed, work)
+    mid-training, for every frog of `ranges` (`EnvOptions.randomize`; at its corners). Each
+    case is simulated once a process: every env of a vector env or of AsyncVectorEnv's
+    forked workers would check the same strokes."""
+    case = (type(model), model.config, fixed_phase, start_speed, work, ranges)
     if case in _STRONGEST_STROKES_CHECKED:
         return
-    phases = [-0.5, 0.5] if fixed_phase is None else [fixed_phase]
+    phases = np.array([-0.5, 0.5] if fixed_phase is None else [fixed_phase])
     stroke = model.config.stroke
+    params = None
+    if ranges:
+        params = {key: values[:, None] for key, values in range_corners(ranges).items()}
     try:
         model.simulate(
             stroke.max_translational_velocity,
             stroke.max_rotational_velocity,
-            np.array(phases),
+            phases,
             start_speed,
             series=False,
             work=work,
+            params=params,
         )
     except ValueError as exc:
-        raise ValueError(f"the config's strongest stroke is beyond the model: {exc}") from None
+        where = " for a frog of randomize's range" if ranges else ""
+        raise ValueError(
+            f"the config's strongest stroke is beyond the model{where}: {exc}"
+        ) from None
     _STRONGEST_STROKES_CHECKED.add(case)
 
 
@@ -88,7 +116,9 @@ class FrogSwimTask:
         self._model = o.config if isinstance(o.config, FrogModel) else load_model(o.config)
         self._with_work = REWARDS[o.reward].work
         stroke = self._model.config.stroke
-        check_strongest_strokes(self._model, o.fixed_phase, o.start_speed[1], self._with_work)
+        check_strongest_strokes(
+            self._model, o.fixed_phase, o.start_speed[1], self._with_work, o.randomize
+        )
         needs_cap = o.reward == "power_limited_peak_velocity" and o.power_cap is None
         reference = (
             reference_stroke(self._model) if o.reward.startswith("cost_") or needs_cap else None
@@ -106,7 +136,6 @@ class FrogSwimTask:
                 cost_weight=o.cost_weight,
                 reference_work=work_unit,
                 power_cap=self._power_cap or 1.0,
-                duration=float(stroke.duration),
             )
         )
         self._rules = tuple(
@@ -130,11 +159,15 @@ class FrogSwimTask:
         self._action_size = 4 if o.glide_action else 3
         self._single_action_space = spaces.Box(-1.0, 1.0, (self._action_size,), np.float32)
         bound = SPEED_BOUND
+        observed = len(o.randomize) if o.observe_params else 0  # normalised to [-1, 1]
         self._single_observation_space = spaces.Box(
-            np.array([-bound, 0.0, -bound, -bound], np.float32),
-            np.array([bound, 1.0, bound, bound], np.float32),
+            np.array([-bound, 0.0, -bound, -bound] + [-1.0] * observed, np.float32),
+            np.array([bound, 1.0, bound, bound] + [1.0] * observed, np.float32),
             dtype=np.float32,
         )
+        self._param_keys = tuple(key for key, _, _ in o.randomize)
+        self._param_low = np.array([low for _, low, _ in o.randomize])
+        self._param_high = np.array([high for _, _, high in o.randomize])
 
     @property
     def model(self) -> FrogModel:
@@ -166,13 +199,62 @@ class FrogSwimTask:
                 rows[k] = columns[name]
         return rows
 
-    def bookkeep(self, strokes_done, glides, columns, episodes):
-        """`rules.after_strokes` of simulated strokes' columns: (`AfterStroke` of arrays,
-        observations)."""
+    def bookkeep(self, strokes_done, glides, columns, episodes, frogs=None):
+        """`rules.after_strokes` of simulated strokes' columns, of frogs with the parameters
+        `frogs` (a `StrokeParameters` over them; default: the model's): (`AfterStroke` of
+        arrays, observations)."""
+        p_values, table = self._p_values, None
+        if frogs is not None:
+            p_values, table = frogs.p_values, frogs.table
         done, terminated, floats, obs = after_strokes(
-            strokes_done, glides, self.outcomes(columns), episodes, self._task, self._p_values
+            strokes_done, glides, self.outcomes(columns), episodes, self._task, p_values, table
         )
         return AfterStroke(done, terminated, *floats), obs
+
+    def observed_params(self, values: dict) -> np.ndarray:
+        """The observation's extra columns (n, k): `randomize`'s keys of `values` (key ->
+        (n,)), each mapped from its (low, high) to [-1, 1] (0 where low = high)."""
+        span = self._param_high - self._param_low
+        rows = np.array([values[key] for key in self._param_keys], dtype=float).reshape(
+            len(self._param_keys), -1
+        )
+        unit = np.divide(
+            rows - self._param_low[:, None],
+            span[:, None],
+            out=np.full_like(rows, 0.5),
+            where=span[:, None] > 0,
+        )
+        return (2.0 * unit - 1.0).T.astype(np.float32)
+
+    def with_params(self, obs: np.ndarray, values: dict | None) -> np.ndarray:
+        """`obs` (n, 4) with the observed parameters appended, where `observe_params`."""
+        if not self._options.observe_params:
+            return obs
+        return np.concatenate([obs, self.observed_params(values)], axis=1)
+
+    def draw_params(self, generator: np.random.Generator, fixed: dict) -> dict[str, float]:
+        """One frog's `randomize` values, drawn uniformly from `generator` in the ranges'
+        order (every key drawn, so that the sequence does not depend on `fixed`), `fixed`'s
+        (from `set_params`) in force instead where it holds them."""
+        drawn = {
+            key: float(generator.uniform(low, high)) for key, low, high in self._options.randomize
+        }
+        return {**drawn, **fixed}
+
+    def checked_params(self, values) -> dict[str, np.ndarray]:
+        """`set_params`' values (physical key -> number or array), checked as `simulate`
+        checks them; an observed key's value within its `randomize` range."""
+        if not isinstance(values, dict):
+            raise ValueError(f"set_params takes a dict of physical keys to values (got {values!r})")
+        arrays = self._model.stroke_parameters(values).given
+        if self._options.observe_params:
+            for key, low, high in self._options.randomize:
+                if key in arrays and not np.all((arrays[key] >= low) & (arrays[key] <= high)):
+                    raise ValueError(
+                        f"set_params: {key} is observed (observe_params=True) and must lie in "
+                        f"its randomize range [{low:g}, {high:g}] (got {arrays[key].tolist()})"
+                    )
+        return arrays
 
     def episode_returns(self, trans, rot, phase, glide=None) -> np.ndarray:
         """Returns of whole episodes that repeat one constant stroke each (trans m/s, rot

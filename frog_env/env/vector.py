@@ -11,6 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..compile import precompiled
+from ..config import physical_values
 from . import rules
 from .rules import checked_actions, strokes_of_actions
 from .task import FrogSwimTask, stroke_info
@@ -39,7 +40,10 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
     read-only). One difference: `final_obs` is a (num_envs, 4) array, not an object array
     of rows; `final_obs[i]` reads alike, and building the object array would cost more than
     the strokes. `reset(seed=s)` seeds env i with s + i (or a list, one seed per env), as
-    `SyncVectorEnv`: each env draws its `start_speed` from its own generator.
+    `SyncVectorEnv`: each env draws its `start_speed` (and its frog, with `randomize`) from
+    its own generator; `set_params(values, indices=None)` sets the frogs of `indices`, and
+    `params` reads the frogs' values in force (`FrogSwimEnv`'s Starting State). All strokes
+    of a step, each with its frog's parameters, still go to one batched `simulate`.
     """
 
     metadata = {
@@ -83,15 +87,29 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
         self._obs = first_observations(np.zeros(n))  # replaced, never written in place
         self._last_stroke = np.zeros((3, n))  # (trans, rot, phase) of each env, for render
         self._generators: list[np.random.Generator | None] = [None] * n
-        self._draws = np.empty((n, self._DRAW_BLOCK))
+        low, high = self._options.start_speed
+        # Each episode's draws: its start speed (if a range) and its `randomize` values.
+        self._draw_width = int(high > low) + len(self._options.randomize)
+        self._draws = np.empty((n, self._DRAW_BLOCK, self._draw_width))
         self._drawn = np.full(n, self._DRAW_BLOCK)  # next unused draw of each env's block
         self._everywhere = _read_only(np.ones(n, dtype=bool))
         self._renderer = None
+        # The frogs' parameters that are not the model's: key -> (n,); set_params' values
+        # (NaN where an env has none), held across resets; their `StrokeParameters`.
+        self._params: dict[str, np.ndarray] = {}
+        self._fixed: dict[str, np.ndarray] = {}
+        self._frogs = None
 
     @property
     def speeds(self) -> np.ndarray:
         """Body speed of each env at the start of its next stroke, m/s (a copy)."""
         return self._speed.copy()
+
+    @property
+    def params(self) -> dict[str, np.ndarray]:
+        """The physical parameters in force that are not the model's (drawn by `randomize`
+        or set by `set_params`), key -> one per env (copies)."""
+        return {key: values.copy() for key, values in self._params.items()}
 
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
@@ -124,7 +142,9 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
                 self._generators[i], _ = seeding.np_random(seeds[i])
                 self._drawn[i] = self._DRAW_BLOCK
         obs = self.reset_envs(mask)
-        info = {"v0": np.where(mask, self._speed, 0.0), "_v0": _read_only(mask.copy())}
+        info = {}
+        for key, values in (("v0", self._speed), *self._params.items()):
+            info[key], info[f"_{key}"] = np.where(mask, values, 0.0), _read_only(mask.copy())
         return obs, info
 
     def step(self, actions):
@@ -187,8 +207,9 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
                 )
                 info[f"_{key}"] = stepped
         if reset is not None:
-            info["v0"] = np.where(reset, self._speed, info.get("v0", 0.0))
-            info["_v0"] = _read_only(reset | stepped)
+            for key, values in (("v0", self._speed), *self._params.items()):
+                info[key] = np.where(reset, values, info.get(key, 0.0))
+                info[f"_{key}"] = _read_only(reset | stepped)
         return info
 
     def step_strokes(self, actions, envs=None):
@@ -203,8 +224,12 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
         strokes, glides, clipped, finite = strokes_of_actions(actions, speed, self._rules)
         if not finite:
             raise ValueError(f"action must be finite (got {actions.tolist()})")
-        info = self._model.simulate_batch(*strokes, work=self._with_work).columns()
-        after, obs = self.bookkeep(self._strokes_done[sel], glides, info, self._episode[:, sel])
+        frogs = None if self._frogs is None else self._frogs[sel]
+        info = self._model.simulate_batch(*strokes, work=self._with_work, params=frogs).columns()
+        after, obs = self.bookkeep(
+            self._strokes_done[sel], glides, info, self._episode[:, sel], frogs
+        )
+        obs = self.with_params(obs, {key: values[sel] for key, values in self._params.items()})
         self._strokes_done[sel] = after.strokes_done
         self._episode[0, sel] = after.episode_distance
         self._episode[1, sel] = after.episode_time
@@ -222,39 +247,86 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
     def reset_envs(self, mask):
         """Start new episodes in the envs of `mask` (bool, num_envs); the observations of all
         envs, theirs the new episodes' first."""
-        if mask is self._everywhere or mask.all():
-            self._speed = self._start_speeds(np.arange(self.num_envs))
+        everywhere = mask is self._everywhere or mask.all()
+        envs = np.arange(self.num_envs) if everywhere else np.flatnonzero(mask)
+        speeds, drawn = self._draw_episodes(envs)
+        if drawn:
+            self._set_params(drawn, envs)
+        if everywhere:
+            self._speed = speeds
             self._strokes_done[:] = 0
             self._episode[:] = 0.0
             self._ended[:] = False
-            self._obs = first_observations(self._speed)
+            self._obs = self.with_params(first_observations(self._speed), self._params)
             return self._obs
-        envs = np.flatnonzero(mask)
-        self._speed[envs] = self._start_speeds(envs)
+        self._speed[envs] = speeds
         self._strokes_done[envs] = 0
         self._episode[:, envs] = 0.0
         self._ended[envs] = False
         obs = self._obs.copy()
-        obs[envs] = first_observations(self._speed[envs])
+        params = {key: values[envs] for key, values in self._params.items()}
+        obs[envs] = self.with_params(first_observations(self._speed[envs]), params)
         self._obs = obs
         return obs
 
-    def _start_speeds(self, envs):
-        """Start speeds of `envs` (indices): the fixed `start_speed`, or the next uniform
-        draws of each env's own generator (in blocks: a block's draws equal as many single
-        draws)."""
+    def _draw_episodes(self, envs):
+        """Start speeds of `envs` (indices) and their `randomize` values (key -> array): the
+        fixed `start_speed`, or the next uniform draws of each env's own generator, as a
+        single env draws them (in blocks: a block's draws equal as many single draws; each
+        episode's speed, then its values in `randomize`'s order)."""
         low, high = self._options.start_speed
-        if high == low:
-            return np.full(len(envs), low)
+        if self._draw_width == 0:
+            return np.full(len(envs), low), {}
         block = self._DRAW_BLOCK
         for i in envs[self._drawn[envs] == block]:
             if self._generators[i] is None:
                 self._generators[i], _ = seeding.np_random()
-            self._draws[i] = self._generators[i].uniform(low, high, block)
+            self._draws[i] = self._generators[i].random((block, self._draw_width))
             self._drawn[i] = 0
-        speeds = self._draws[envs, self._drawn[envs]]
+        unit = self._draws[envs, self._drawn[envs]]
         self._drawn[envs] += 1
-        return speeds
+        first = int(high > low)
+        speeds = low + (high - low) * unit[:, 0] if first else np.full(len(envs), low)
+        drawn = {
+            key: lo + (hi - lo) * unit[:, first + j]
+            for j, (key, lo, hi) in enumerate(self._options.randomize)
+        }
+        return speeds, drawn
+
+    def set_params(self, values: dict[str, Any] | None, indices=None) -> None:
+        """Set the physical parameters of the envs `indices` (default all; physical config
+        key -> a number or one value per env, as `simulate(..., params=...)` takes them)
+        from now on, across resets, instead of their `randomize` draws (IsaacGymEnvs #46);
+        None: back to the draws (and the model's values) from their next reset."""
+        envs = np.arange(self.num_envs)[slice(None) if indices is None else indices]
+        envs = np.atleast_1d(envs)
+        if values is None:
+            for fixed in self._fixed.values():
+                fixed[envs] = np.nan
+            return
+        arrays = self.checked_params(values)
+        for key, value in arrays.items():
+            if value.size not in (1, len(envs)):
+                raise ValueError(
+                    f"set_params: {key} needs one value or one per env of indices "
+                    f"({len(envs)}; got {value.size})"
+                )
+            self._fixed.setdefault(key, np.full(self.num_envs, np.nan))[envs] = value.ravel()
+        self._set_params(
+            {key: np.broadcast_to(v.ravel(), envs.shape) for key, v in arrays.items()}, envs
+        )
+
+    def _set_params(self, values: dict[str, np.ndarray], envs) -> None:
+        """Put `values` (key -> one per env of `envs`) in force, `set_params`' where it holds
+        them, and make the frogs' `StrokeParameters`."""
+        model_values = physical_values(self._model.config)
+        for key, column in values.items():
+            current = self._params.setdefault(key, np.full(self.num_envs, model_values[key]))
+            fixed = self._fixed.get(key)
+            current[envs] = (
+                column if fixed is None else np.where(np.isnan(fixed[envs]), column, fixed[envs])
+            )
+        self._frogs = self._model.stroke_parameters(self._params, (self.num_envs,))
 
     def render(self):
         return self._frames(zip(*self._last_stroke, strict=True))
