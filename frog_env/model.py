@@ -296,8 +296,10 @@ class FrogModel:
     ) -> StrokeResult:
         """`simulate` of validated inputs, a (4, n) float array of (trans, rot, phase, v0),
         with the strokes' own parameters `own`, if any."""
-        p_values, lp_values = self._kernel_params if own is None else (own.p_values, own.lp_values)
-        tables = () if own is None or own.shared else (own.table, own.leg_table)
+        p_values, lp_values = self._kernel_params
+        table = leg_table = None
+        if own is not None:
+            p_values, lp_values, table, leg_table = own.kernel_arguments
         summary, series_out, non_finite = integrator.integrate_strokes(
             inputs[0],
             inputs[1],
@@ -308,7 +310,8 @@ class FrogModel:
             self.steps,
             series,
             work,
-            *tables,
+            table,
+            leg_table,
         )
         if work or self.params.body_reference:
             self._check_reach(inputs, own)
@@ -323,12 +326,13 @@ class FrogModel:
                     if work or name not in fields.WORK_CHANNELS
                 }
             )
+        if own is None:
+            return StrokeResult(inputs, summary, self.t, shape, channels, work)
         t = self.t
-        if own is not None and "stroke.duration" in own.given:
+        if "stroke.duration" in own.given:
             duration = np.broadcast_to(own.value("stroke.duration"), (inputs.shape[1],))
             t = np.linspace(0.0, duration, self.steps + 1, axis=-1).reshape(shape + (-1,))
-        given = None if own is None else own.columns()
-        return StrokeResult(inputs, summary, t, shape, channels, work, given)
+        return StrokeResult(inputs, summary, t, shape, channels, work, own.columns())
 
     @staticmethod
     def _refuse_non_finite(inputs, i, own=None) -> None:

@@ -128,6 +128,8 @@ class StrokeResult:
         row = self._summary[flat].tolist()
         if self.with_work:
             out = dict(zip(_ALL_KEYS, self._inputs[:, flat].tolist() + row, strict=True))
+            if not self._params:
+                return out
         else:
             values = (*self._inputs[:, flat].tolist(), *_WITHOUT_WORK(row))
             out = dict(zip(_KEYS_WITHOUT_WORK, values, strict=True))
@@ -312,6 +314,11 @@ class StrokeParameters:
             self.p_values = tuple(kernel_parameters(model_values, readings))
             self.lp_values = tuple(leg_parameters(model_values, inertia))
             self.table, self.leg_table = _rows(p[: len(STROKE_FIELDS)], n), _rows(lp, n)
+
+    @property
+    def kernel_arguments(self) -> tuple:
+        """(p_values, lp_values, table, leg_table) as `integrate_strokes` takes them."""
+        return self.p_values, self.lp_values, self.table, self.leg_table
 
     def __len__(self) -> int:
         return math.prod(self.shape)

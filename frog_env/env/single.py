@@ -279,7 +279,8 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
                 0,
             )
         )
-        obs = self.with_params(obs, self._params)
+        if frog is not None:
+            obs = self.with_params(obs, self._params)
         self._strokes_done, self._speed = after.strokes_done, after.end_speed
         self._episode = (after.episode_distance, after.episode_time, after.episode_joint_work)
         self._last_stroke = (trans, rot, phase)

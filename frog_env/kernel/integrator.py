@@ -407,10 +407,35 @@ def integrate_strokes(
     and `LegParameters` as plain tuples. Strokes with parameters of their own come with
     `table` (len(STROKE_FIELDS), n) and `leg_table` (len(LegParameters), n), C-contiguous
     float64, both or neither; the readings of `p_values` hold for every stroke."""
-    args = (trans, rot, phi, v0, p_values, lp_values, table, leg_table, steps)
-    if trans.shape[0] >= PARALLEL_MIN_STROKES:
-        import numba  # here, not at the top: a process the precompiled kernels serve needs none
+    if trans.shape[0] < PARALLEL_MIN_STROKES:
+        serial = _serial_entry if table is None else integrate_serial  # built ahead: shared
+        return serial(
+            trans,
+            rot,
+            phi,
+            v0,
+            p_values,
+            lp_values,
+            table,
+            leg_table,
+            steps,
+            keep_series,
+            with_work,
+            1,
+        )
+    import numba  # here, not at the top: a process the precompiled kernels serve needs none
 
-        return _integrate_parallel(*args, keep_series, with_work, numba.get_num_threads())
-    serial = _serial_entry if table is None else integrate_serial  # built ahead: shared only
-    return serial(*args, keep_series, with_work, 1)
+    return _integrate_parallel(
+        trans,
+        rot,
+        phi,
+        v0,
+        p_values,
+        lp_values,
+        table,
+        leg_table,
+        steps,
+        keep_series,
+        with_work,
+        numba.get_num_threads(),
+    )
