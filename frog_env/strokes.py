@@ -135,8 +135,8 @@ class StrokeResult:
             out = dict(zip(_KEYS_WITHOUT_WORK, values, strict=True))
         if not self._params:
             return out
-        given = {key: float(column[flat]) for key, column in self._params.items()}
-        return {**dict(list(out.items())[:4]), **given, **dict(list(out.items())[4:])}
+        inputs = {name: out[name] for name in self.INPUTS}  # first, then the given keys
+        return {**inputs, **{key: float(c[flat]) for key, c in self._params.items()}, **out}
 
 
 _SUMMARY_INDEX = fields.SUMMARY._asdict()
