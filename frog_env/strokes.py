@@ -18,6 +18,7 @@ from .physics.hydrodynamics import thrust_parts
 from .physics.leg import LegParameters, cylinder_inertia
 
 _TINY = float(np.finfo(float).tiny)
+_NO_PARAMS: dict = {}  # a result's parameters given per stroke, where none are (never written)
 WORK_FIELDS = fields.WORK_SUMMARIES
 # Time series (batch shape + (steps + 1,)): the kernel's channels and sums of them.
 SERIES_FIELDS = {
@@ -56,7 +57,7 @@ class StrokeResult:
         self._inputs, self._summary = inputs, summary  # (4, n) and (n, len(SUMMARY_FIELDS))
         self.t, self.shape, self._series = t, shape, series or {}
         self.with_work = with_work
-        self._params = params or {}  # key -> (n,)
+        self._params = _NO_PARAMS if params is None else params  # key -> (n,)
 
     def __getattr__(self, name):
         if name in WORK_FIELDS and not self.with_work:

@@ -222,7 +222,7 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
         self._strokes_done, self._last_stroke, self._episode = 0, None, (0.0, 0.0, 0.0)
         if self._options.randomize:
             self._use_params(self.draw_params(self.np_random, self._fixed))
-        elif self._params != self._fixed:
+        elif (self._params or self._fixed) and self._params != self._fixed:
             self._use_params(dict(self._fixed))
         obs = first_observations(np.array([self._speed]))
         return self.with_params(obs, self._params)[0], {"v0": self._speed, **self._params}
