@@ -162,11 +162,15 @@ class FrogModel:
             self._check_range(inputs)
         return self._simulate_inputs(inputs, shape, series, work)
 
-    def stroke_parameters(self, params: Mapping[str, Any], shape=None) -> StrokeParameters:
+    def stroke_parameters(
+        self, params: Mapping[str, Any], shape=None, checked: bool = True
+    ) -> StrokeParameters:
         """`params` (as `simulate` takes them) checked and made into the kernel's tables, for
         a batch of `shape` (default: the values' own broadcast shape): what
-        `simulate_batch` takes, made once for many calls (the vector env's population)."""
-        arrays = parameter_arrays(params)
+        `simulate_batch` takes, made once for many calls (the vector env's population).
+        ``checked=False`` is for callers whose values are float arrays known to be valid
+        (drawn within checked ranges): they are taken as they are."""
+        arrays = parameter_arrays(params) if checked else dict(params)
         own_shape = broadcast_shape({key: a.shape for key, a in arrays.items()}, "params")
         if shape is None:
             shape = own_shape

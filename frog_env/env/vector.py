@@ -326,7 +326,8 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
             current[envs] = (
                 column if fixed is None else np.where(np.isnan(fixed[envs]), column, fixed[envs])
             )
-        self._frogs = self._model.stroke_parameters(self._params, (self.num_envs,))
+        # Drawn within the checked ranges, or set_params' checked values: valid as they are.
+        self._frogs = self._model.stroke_parameters(self._params, (self.num_envs,), checked=False)
 
     def render(self):
         return self._frames(zip(*self._last_stroke, strict=True))
