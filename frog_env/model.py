@@ -168,9 +168,12 @@ class FrogModel:
         """`params` (as `simulate` takes them) checked and made into the kernel's tables, for
         a batch of `shape` (default: the values' own broadcast shape): what
         `simulate_batch` takes, made once for many calls (the vector env's population).
-        ``checked=False`` is for callers whose values are float arrays known to be valid
-        (drawn within checked ranges): they are taken as they are."""
-        arrays = parameter_arrays(params) if checked else dict(params)
+        ``checked=False`` is for callers whose values are known to be valid (drawn within
+        checked ranges): they are copied, not checked."""
+        if checked:
+            arrays = parameter_arrays(params)
+        else:
+            arrays = {key: np.array(values, dtype=float) for key, values in params.items()}
         own_shape = broadcast_shape({key: a.shape for key, a in arrays.items()}, "params")
         if shape is None:
             shape = own_shape
