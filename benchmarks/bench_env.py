@@ -75,7 +75,12 @@ def main():
         print(f"single env step: FrogSwim-v0 {frog_s * 1e6:7.1f} us")
 
     n = args.num_envs
-    vec = gym.make_vec("FrogSwim-v0", num_envs=n, vectorization_mode="vector_entry_point")
+    vec = gym.make_vec(
+        "FrogSwim-v0",
+        num_envs=n,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode="SameStep",
+    )  # every step a stroke (NEXT_STEP would spend half of them on resets)
     vec_actions = list(rng.uniform(-1, 1, (max(40, args.steps // n), n, 3)).astype(np.float32))
     seconds_per_step(vec, vec_actions[:2], rounds=1)
     # Interleaved rounds, medians: the vector env uses both cores, so noise hits it hardest.

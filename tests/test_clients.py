@@ -1,4 +1,5 @@
-"""FrogSwim-v0 under CleanRL's PPO on Gymnasium 1.x, with `import frog_env` alone.
+"""FrogSwim-v0 under its users' own tools: CleanRL's PPO on Gymnasium 1.x with `import
+frog_env` alone, and TorchRL's `check_env_specs` on the single and the native vector env.
 
 The env is built as CleanRL's `cleanrl/ppo_continuous_action.py` builds its envs
 (https://github.com/vwxyzjn/cleanrl/blob/016ca33aa70f188ef385082524373ccb6dd14e03/cleanrl/ppo_continuous_action.py:
@@ -11,6 +12,7 @@ on any env), so it is passed here.
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
 
@@ -90,3 +92,26 @@ def test_cleanrl_multi_stroke_returns_sum_the_env_rewards():
         rewards = np.array([r for r, _ in raw[i]]).reshape(-1, strokes)
         returns = [r for j, r, _ in episodes if j == i]
         np.testing.assert_allclose(returns, rewards.sum(axis=1), rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_torchrl_check_env_specs_on_the_single_and_the_vector_env():
+    """TorchRL's own checks (a rollout against the specs): `GymEnv` of the single env, and
+    `GymWrapper` of the native vector env in SAME_STEP mode, the route the manual gives;
+    TorchRL refuses the default NEXT_STEP by name."""
+    pytest.importorskip("torchrl")
+    from torchrl.envs import GymEnv, GymWrapper
+    from torchrl.envs.utils import check_env_specs
+
+    check_env_specs(GymEnv("FrogSwim-v0", reward="distance", strokes=3, glide_duration=0.1))
+    vec = gym.make_vec(
+        "FrogSwim-v0", 4, vectorization_mode="vector_entry_point", autoreset_mode="SameStep"
+    )
+    wrapped = GymWrapper(vec)
+    check_env_specs(wrapped)
+    assert tuple(wrapped.batch_size) == (4,)
+    rollout = wrapped.rollout(3)
+    # One-stroke episodes: every step is a stroke, its reward the peak velocity (> 0 m/s).
+    assert rollout["next", "done"].all() and (rollout["next", "reward"] > 0).all()
+    with pytest.raises(RuntimeError, match="SAME_STEP or DISABLED"):
+        GymWrapper(gym.make_vec("FrogSwim-v0", 2, vectorization_mode="vector_entry_point"))

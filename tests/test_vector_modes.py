@@ -1,6 +1,7 @@
 """The native vector env against Gymnasium's own `SyncVectorEnv` over single FrogSwim-v0
-envs, in each autoreset mode: same seeds and actions give the same observations, rewards,
-terminations and (batched) infos; Gymnasium's vector wrappers run on it in NEXT_STEP mode."""
+envs, in each autoreset mode and with Gymnasium's `TimeLimit` (`max_episode_steps`): same
+seeds and actions give the same observations, rewards, terminations, truncations and
+(batched) infos; its default mode is Gymnasium's, so its vector wrappers run on it as made."""
 
 import gymnasium as gym
 import numpy as np
@@ -9,7 +10,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.wrappers import vector as vector_wrappers
 
 import frog_env  # noqa: F401  (registers FrogSwim-v0)
-from frog_env.env import FrogSwimVectorEnv
+from frog_env.env import FrogSwimEnv, FrogSwimVectorEnv
 
 MODES = [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED]
 KWARGS = [
@@ -22,6 +23,11 @@ KWARGS = [
     dict(reward="distance_per_work", strokes=3, glide_duration=0.1, start_speed=(0.0, 0.2)),
     dict(reward="cost_glide_velocity", strokes=2, cost_weight=0.5),
     dict(reward="power_limited_peak_velocity", strokes=2, glide_duration=0.1),
+    # Gymnasium's TimeLimit: truncated before, at or (never reached) after the last stroke.
+    dict(strokes=5, glide_duration=0.1, start_speed=(0.0, 0.3), max_episode_steps=2),
+    dict(strokes=3, glide_duration=0.05, max_episode_steps=3),
+    dict(max_episode_steps=1),
+    dict(strokes=2, max_episode_steps=7),
 ]
 
 
@@ -95,6 +101,71 @@ def test_native_vector_env_equals_sync_vector_env(mode, kwargs):
         ended = out_a[2] | out_a[3]
 
 
+def test_a_registered_variant_with_max_episode_steps_truncates_the_native_env():
+    """`max_episode_steps` of a registered variant reaches the native env as Gymnasium's
+    own vector CartPole: truncated at the limit, in step with SyncVectorEnv's TimeLimit."""
+    gym.register(
+        "FrogSwimShort-v0",
+        entry_point="frog_env.env.single:FrogSwimEnv",
+        vector_entry_point="frog_env.env.vector:FrogSwimVectorEnv",
+        max_episode_steps=2,
+        kwargs={"strokes": 4, "glide_duration": 0.1},
+    )
+    try:
+        for mode in MODES:
+            native = gym.make_vec(
+                "FrogSwimShort-v0", 3, vectorization_mode="vector_entry_point", autoreset_mode=mode
+            )
+            sync = gym.make_vec(
+                "FrogSwimShort-v0",
+                3,
+                vectorization_mode="sync",
+                vector_kwargs={"autoreset_mode": mode},
+            )
+            assert native.unwrapped.max_episode_steps == 2
+            native.reset(seed=0), sync.reset(seed=0)
+            actions = np.full((3, 3), 0.5, np.float32)
+            for _ in range(2):
+                out_a, out_b = native.step(actions), sync.step(actions)
+                for a, b in zip(out_a[:4], out_b[:4], strict=True):
+                    np.testing.assert_array_equal(a, b)
+            assert out_a[3].all() and not out_a[2].any()  # truncated after 2 of 4 strokes
+    finally:
+        del gym.registry["FrogSwimShort-v0"]
+
+
+def test_bad_max_episode_steps():
+    for bad in (0, -2, 1.5, True, "3"):
+        with pytest.raises(ValueError, match=r"max_episode_steps must be None or an integer >= 1"):
+            FrogSwimVectorEnv(num_envs=2, max_episode_steps=bad)
+    assert FrogSwimVectorEnv(max_episode_steps=-1).max_episode_steps is None  # gym.make's "none"
+
+
+def test_the_default_autoreset_mode_is_gymnasiums():
+    """Swapping SyncVectorEnv for the native env keeps the autoreset mode."""
+    native = gym.make_vec("FrogSwim-v0", 2, vectorization_mode="vector_entry_point")
+    sync = gym.make_vec("FrogSwim-v0", 2, vectorization_mode="sync")
+    assert native.metadata["autoreset_mode"] == sync.metadata["autoreset_mode"]
+    assert native.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+
+
+def test_next_step_spends_half_the_samples_of_one_stroke_episodes_on_resets():
+    """What docs/scaling.md says: with one-stroke episodes every other NEXT_STEP step of an env
+    is a reset (reward 0, no stroke); SAME_STEP makes every step a stroke."""
+    n, steps = 4, 10
+    strokes = {}
+    for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+        vec = FrogSwimVectorEnv(num_envs=n, autoreset_mode=mode)
+        vec.reset(seed=0)
+        strokes[mode] = 0
+        for _ in range(steps):
+            *_, info = vec.step(np.full((n, 3), 0.5, np.float32))
+            stepped = info["_final_info"] if "final_info" in info else info.get("_trans")
+            strokes[mode] += 0 if stepped is None else int(stepped.sum())
+    assert strokes[AutoresetMode.SAME_STEP] == n * steps
+    assert strokes[AutoresetMode.NEXT_STEP] == n * steps // 2
+
+
 def test_disabled_mode_refuses_to_step_a_finished_env():
     vec = FrogSwimVectorEnv(num_envs=2, autoreset_mode="Disabled")
     vec.reset(seed=0)
@@ -117,6 +188,17 @@ def test_bad_vector_arguments(kwargs, message):
         FrogSwimVectorEnv(**kwargs)
 
 
+def test_a_config_per_env_and_a_non_string_render_mode_are_one_line_errors():
+    with pytest.raises(ValueError, match=r"^config must be None, a YAML path, .* \(got a list\)$"):
+        gym.make_vec("FrogSwim-v0", 2, vectorization_mode="vector_entry_point", config=[None, None])
+    for env in (FrogSwimVectorEnv, FrogSwimEnv):
+        with pytest.raises(ValueError, match=r"render_mode must be one of \['rgb_array'\] or None"):
+            env(render_mode=0)
+    # gym.make reads render_mode itself before it builds the env (its manual says so).
+    with pytest.raises(AttributeError, match="endswith"):
+        gym.make("FrogSwim-v0", render_mode=0)
+
+
 def test_bad_reset_arguments():
     vec = FrogSwimVectorEnv(num_envs=2)
     with pytest.raises(ValueError, match=r"seed must be None, an int or 2 seeds, one per env"):
@@ -135,7 +217,7 @@ def test_vector_env_accepts_any_real_dtype(dtype):
         results.append(vec.step(array))
     np.testing.assert_array_equal(results[0][0], results[1][0])
     np.testing.assert_array_equal(results[0][1], results[1][1])
-    assert results[1][4]["final_info"]["trans"].tolist() == [0.8, 0.0]
+    assert results[1][4]["trans"].tolist() == [0.8, 0.0]
 
 
 @pytest.mark.parametrize(
@@ -154,13 +236,18 @@ def wrapped(env):
     return vector_wrappers.TransformObservation(env, lambda obs: np.clip(obs, -5, 5))
 
 
-@pytest.mark.parametrize("kwargs", [dict(), dict(strokes=3, glide_duration=0.1)])
-def test_gymnasium_vector_wrappers_in_next_step_mode(kwargs):
-    """The wrappers refuse SAME_STEP (Gymnasium's check); in NEXT_STEP they give what they
-    give over SyncVectorEnv."""
+@pytest.mark.parametrize(
+    "kwargs", [dict(), dict(strokes=3, glide_duration=0.1), dict(strokes=4, max_episode_steps=2)]
+)
+def test_gymnasium_vector_wrappers_on_the_default_mode(kwargs):
+    """The wrappers take the env as made (NEXT_STEP) and give what they give over
+    SyncVectorEnv; they refuse SAME_STEP (Gymnasium's check)."""
     with pytest.raises(ValueError, match="Expected autoreset_mode to be NEXT_STEP or DISABLED"):
-        wrapped(FrogSwimVectorEnv(num_envs=2, **kwargs))
-    native, sync = (wrapped(env) for env in native_and_sync(3, AutoresetMode.NEXT_STEP, kwargs))
+        wrapped(FrogSwimVectorEnv(num_envs=2, autoreset_mode="SameStep", **kwargs))
+    native = wrapped(
+        gym.make_vec("FrogSwim-v0", 3, vectorization_mode="vector_entry_point", **kwargs)
+    )
+    sync = wrapped(gym.make_vec("FrogSwim-v0", 3, vectorization_mode="sync", **kwargs))
     np.testing.assert_allclose(native.reset(seed=0)[0], sync.reset(seed=0)[0], rtol=1e-6)
     rng = np.random.default_rng(0)
     for _ in range(12):

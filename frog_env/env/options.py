@@ -7,16 +7,29 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..config import Config, shown
+from ..model import FrogModel
 from ..objectives import check_parameter
 from .rewards import REWARDS
 from .rules import PHASE_RANGE, SPEED_BOUND
 
-MAX_GLIDE_BOUND = 10.0  # s: longest `max_glide` (the glide action's scale stays finite)
+MAX_GLIDE_BOUND = 10.0  # s: longest `max_glide` and `glide_duration` (glides stay finite)
+# Strokes of an episode: far beyond any training, and within the int64 counters and float32
+# observations ("strokes still to come") of the env's rules.
+MAX_STROKES = 10**9
+
+
+class UnknownOption(TypeError, ValueError):
+    """An option FrogSwim-v0 does not have: a TypeError, as Python's own for an unexpected
+    keyword (TorchRL's `GymEnv` drops its `frameskip` on reading one), and a ValueError, as
+    every other bad option."""
 
 
 def _real(value) -> bool:
@@ -41,7 +54,7 @@ def speed_range(start_speed) -> tuple[float, float]:
         raise ValueError(
             f"start_speed must be a speed in [0, {SPEED_BOUND:g}] m/s or a range "
             f"(low, high) with 0 <= low <= high <= {SPEED_BOUND:g} "
-            f"(got {start_speed!r})"
+            f"(got {shown(start_speed)})"
         )
     return float(values[0]), float(values[1])
 
@@ -68,44 +81,62 @@ class EnvOptions:
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(options) - known)
         if unknown:
-            raise ValueError(
-                f"unknown FrogSwim-v0 option {unknown[0]!r} (options: {', '.join(sorted(known))})"
+            raise UnknownOption(
+                f"FrogSwim-v0 got an unexpected keyword argument {shown(unknown[0])} "
+                f"(options: {', '.join(sorted(known))})"
             )
         return cls(**options)
 
     def __post_init__(self):
         if self.reward not in REWARDS:
-            raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {self.reward!r})")
-        strokes = self.strokes
-        if isinstance(strokes, bool) or not isinstance(strokes, (int, np.integer)) or strokes < 1:
-            raise ValueError(f"strokes must be an integer >= 1 (got {strokes!r})")
-        if not (_finite(self.glide_duration) and self.glide_duration >= 0):
             raise ValueError(
-                f"glide_duration must be a finite number >= 0 s (got {self.glide_duration!r})"
+                f"reward must be one of {', '.join(REWARDS)} (got {shown(self.reward)})"
+            )
+        strokes = self.strokes
+        if (
+            isinstance(strokes, bool)
+            or not isinstance(strokes, (int, np.integer))
+            or not 1 <= strokes <= MAX_STROKES
+        ):
+            raise ValueError(
+                f"strokes must be an integer in [1, {MAX_STROKES:.0e}] (got {shown(strokes)})"
+            )
+        if not (_finite(self.glide_duration) and 0 <= self.glide_duration <= MAX_GLIDE_BOUND):
+            raise ValueError(
+                f"glide_duration must be a duration in [0, {MAX_GLIDE_BOUND:g}] s "
+                f"(got {shown(self.glide_duration)})"
+            )
+        if not (
+            self.config is None
+            or isinstance(self.config, (str, os.PathLike, Mapping, Config, FrogModel))
+        ):
+            raise ValueError(
+                "config must be None, a YAML path, a mapping, a Config or a FrogModel, one for "
+                f"all envs (got a {type(self.config).__name__})"
             )
         if self.fixed_phase is not None and not (
             _real(self.fixed_phase) and abs(self.fixed_phase) <= PHASE_RANGE
         ):
             raise ValueError(
                 f"fixed_phase must be None or a number in [-{PHASE_RANGE}, {PHASE_RANGE}] "
-                f"(got {self.fixed_phase!r})"
+                f"(got {shown(self.fixed_phase)})"
             )
         if not (_finite(self.target_speed) and 0 <= self.target_speed <= SPEED_BOUND):
             raise ValueError(
                 f"target_speed must be a speed in [0, {SPEED_BOUND:g}] m/s "
-                f"(got {self.target_speed!r})"
+                f"(got {shown(self.target_speed)})"
             )
         if not isinstance(self.glide_action, (bool, np.bool_)):
-            raise ValueError(f"glide_action must be True or False (got {self.glide_action!r})")
+            raise ValueError(f"glide_action must be True or False (got {shown(self.glide_action)})")
         if not (_real(self.max_glide) and 0 < self.max_glide <= MAX_GLIDE_BOUND):
             raise ValueError(
                 f"max_glide must be a duration in (0, {MAX_GLIDE_BOUND:g}] s "
-                f"(got {self.max_glide!r})"
+                f"(got {shown(self.max_glide)})"
             )
         if self.glide_action and self.glide_duration != 0:
             raise ValueError(
                 f"glide_duration must be 0 with glide_action=True, whose action "
-                f"sets each glide (got {self.glide_duration!r})"
+                f"sets each glide (got {shown(self.glide_duration)})"
             )
         cap = self.power_cap
         normalised = {

@@ -2,8 +2,9 @@
 
 It behaves like ``DummyVecEnv([lambda: gym.make("FrogSwim-v0", **env_kwargs)] * num_envs)``
 (finished episodes reset within the step, `terminal_observation` and `TimeLimit.truncated`
-in their infos, `reset_infos`, env i seeded by `seed(...)`'s i-th seed), but steps all envs
-in one batched `simulate`.
+in their infos, `reset_infos`, env i seeded by `seed(...)`'s i-th seed, `max_episode_steps`
+as `gym.make`'s TimeLimit), but steps all envs in one batched `simulate`. It uses SB3's
+public `VecEnv` interface only: the seeds of the next reset are its own list.
 
 This module imports stable-baselines3 (and so torch); `import frog_env` does not.
 """
@@ -29,19 +30,33 @@ class FrogSwimVecEnv(VecEnv):
         self.render_mode = self.vector_env.render_mode
         self.metadata = self.vector_env.metadata
         self._actions: np.ndarray | None = None
+        self._next_seeds: list[int | None] = [None] * num_envs
+
+    def seed(self, seed: int | None = None) -> list[int | None]:
+        """Seeds for the next reset, env i's `seed + i` (a random `seed` if None), as SB3's."""
+        if seed is None:
+            seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+        self._next_seeds = [seed + i for i in range(self.num_envs)]
+        return list(self._next_seeds)
+
+    def set_options(self, options: list[dict] | dict | None = None) -> None:
+        """FrogSwim-v0's reset takes no options but `reset_mask`, which this adapter sets."""
+        if options and any(options if isinstance(options, list) else [options]):
+            raise ValueError(f"FrogSwim-v0's reset takes no options (got {options!r})")
 
     def reset(self) -> np.ndarray:
-        obs, info = self.vector_env.reset(seed=self._seeds)
+        obs, info = self.vector_env.reset(seed=self._next_seeds)
         self.reset_infos = [{"v0": float(v)} for v in info["v0"]]
-        self._reset_seeds()
-        self._reset_options()
+        self._next_seeds = [None] * self.num_envs
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
 
     def step_wait(self):
-        last_obs, rewards, dones, info = self.vector_env.step_strokes(self._actions)
+        last_obs, rewards, terminated, info = self.vector_env.step_strokes(self._actions)
+        truncated = self.vector_env.truncations() & ~terminated  # SB3's TimeLimit.truncated
+        dones = terminated | truncated
         obs = self.vector_env.reset_envs(dones) if dones.any() else last_obs
         clipped = info.pop("action_clipped").tolist()
         keys = list(info)
@@ -51,9 +66,9 @@ class FrogSwimVecEnv(VecEnv):
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = last_obs[i]
             self.reset_infos[i] = {"v0": float(speeds[i])}
-        for env_info, was_clipped in zip(infos, clipped, strict=True):
+        for env_info, was_clipped, cut in zip(infos, clipped, truncated.tolist(), strict=True):
             env_info["action_clipped"] = was_clipped
-            env_info["TimeLimit.truncated"] = False  # episodes end by termination only
+            env_info["TimeLimit.truncated"] = cut
         return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:
@@ -65,7 +80,13 @@ class FrogSwimVecEnv(VecEnv):
 
     def _target(self, indices: VecEnvIndices) -> list[int]:
         """The env indices of `indices` (None: all), checked as DummyVecEnv's list lookup."""
-        targets = list(self._get_indices(indices))
+        targets = (
+            list(range(self.num_envs))
+            if indices is None
+            else [indices]
+            if isinstance(indices, int)
+            else list(indices)
+        )
         for i in targets:
             if not -self.num_envs <= i < self.num_envs:
                 raise IndexError(f"env index {i} out of range for {self.num_envs} envs")

@@ -129,7 +129,8 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     whose end speed starts the next stroke. A `step` after the last stroke without a
     `reset` raises `gymnasium.error.ResetNeeded`.
     ### Truncation
-    None (an episode is `strokes` steps long).
+    None (an episode is `strokes` steps long), unless `gym.make(..., max_episode_steps=N)`
+    (or a registered variant) adds Gymnasium's `TimeLimit`; the vector env takes it too.
 
     ## Arguments
     `gym.make("FrogSwim-v0", ...)` (or `"frog_env:FrogSwim-v0"`, which imports the package);
@@ -151,10 +152,26 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     | `glide_action`   | bool            | `False`           | action 3 sets each glide (5)      |
     | `max_glide`      | float           | `0.5`             | s, longest glide of action 3 (6)  |
 
-    (1) 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in [-0.5, 0.5];
+    `gym.make` reads `render_mode` itself before it builds the env: a non-string there fails
+    inside Gymnasium (`AttributeError`); `FrogSwimEnv(render_mode=...)` is checked here.
+    (1) in [0, 10]; 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in [-0.5, 0.5];
     action 2 then ignored. (4) None: half the reference stroke's peak joint power. (5) a
     stroke-and-glide rhythm. (6) in (0, 10]. `config=None` is the shipped defaults;
-    `start_speed` and `target_speed` lie in [0, 10] m/s; `cost_weight` is any finite number.
+    `strokes` is at most 1e9; `start_speed` and `target_speed` lie in [0, 10] m/s;
+    `cost_weight` is any finite number.
+
+    ## Vector env and autoreset
+    `gym.make_vec("FrogSwim-v0", n, vectorization_mode="vector_entry_point", ...)` steps n
+    envs in one batched call (`frog_env.env.vector.FrogSwimVectorEnv`), with Gymnasium's
+    default autoreset mode, `NEXT_STEP`, as a drop-in for `SyncVectorEnv`. Which to use:
+    | tool                                             | `autoreset_mode`                   |
+    |--------------------------------------------------|------------------------------------|
+    | Gymnasium's vector wrappers, CleanRL-style loops | `NEXT_STEP` (default)              |
+    | TorchRL (`GymWrapper(gym.make_vec(...))`)        | `SAME_STEP` (or `DISABLED`)        |
+    | your own loop over one-stroke episodes           | `SAME_STEP`: no reset steps        |
+    | SB3, RL Zoo: `frog_env.env.sb3.FrogSwimVecEnv`   | none: it resets within the step    |
+    Under `NEXT_STEP`, one-stroke episodes spend every other step of an env on its reset
+    (reward 0): half the samples. docs/scaling.md says more.
 
     ## Version History
     * v0: initial version.

@@ -11,6 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..compile import precompiled
+from ..config import shown
 from . import rules
 from .rules import checked_actions, strokes_of_actions
 from .task import FrogSwimTask, stroke_info
@@ -20,18 +21,24 @@ first_observations = precompiled.entry("first_observations", rules.first_observa
 
 class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
     """`num_envs` independent FrogSwim-v0 envs, all strokes of a step in one batched
-    `simulate`: the options of `FrogSwimEnv`, plus `num_envs` and `autoreset_mode`.
-    `gym.make_vec("FrogSwim-v0", num_envs, vectorization_mode="vector_entry_point", ...)`
-    passes every keyword to it.
+    `simulate`: the options of `FrogSwimEnv`, plus `num_envs`, `autoreset_mode` and
+    `max_episode_steps`. `gym.make_vec("FrogSwim-v0", num_envs,
+    vectorization_mode="vector_entry_point", ...)` passes every keyword to it (and a
+    registered variant's `max_episode_steps`).
 
     It behaves as `gymnasium.vector.SyncVectorEnv` over `FrogSwimEnv`s with the same
-    `autoreset_mode` (`AutoresetMode` or its value; https://farama.org/Vector-Autoreset-Mode):
-    - `SAME_STEP` (default): an episode is reset within the step that ends it. The returned
-      observation and `info` are the new episode's (`info["v0"]` its start speed);
-      `info["final_obs"]` and `info["final_info"]` hold the finished one's last, where
-      `info["_final_obs"]` / `info["_final_info"]` are True.
-    - `NEXT_STEP`: the step after an episode's end resets it (its action is ignored, its
-      reward 0), as Gymnasium's vector wrappers (`NormalizeObservation`, ...) require.
+    `autoreset_mode` (`AutoresetMode` or its value; https://farama.org/Vector-Autoreset-Mode)
+    and the same `max_episode_steps` (Gymnasium's `TimeLimit`: `truncated` once an episode
+    has had that many steps; None or -1, none):
+    - `NEXT_STEP` (default, as Gymnasium's own vector envs): the step after an episode's end
+      resets it (its action is ignored, its reward 0). Gymnasium's vector wrappers
+      (`NormalizeObservation`, ...) and CleanRL-style loops over `gym.make_vec` need it. With
+      one-stroke episodes every other step of an env is such a reset step: half the samples.
+    - `SAME_STEP`: an episode is reset within the step that ends it, so that every step is a
+      stroke. The returned observation and `info` are the new episode's (`info["v0"]` its
+      start speed); `info["final_obs"]` and `info["final_info"]` hold the finished one's
+      last, where `info["_final_obs"]` / `info["_final_info"]` are True. TorchRL's
+      `GymWrapper` requires it (or DISABLED); the cheaper mode for one-stroke episodes.
     - `DISABLED`: finished envs are reset by `reset(options={"reset_mask": mask})`; a step of
       a finished env raises `gymnasium.error.ResetNeeded`.
     `info` is Gymnasium's batched info: every key of the single env's `info` as an array
@@ -39,13 +46,14 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
     read-only). One difference: `final_obs` is a (num_envs, 4) array, not an object array
     of rows; `final_obs[i]` reads alike, and building the object array would cost more than
     the strokes. `reset(seed=s)` seeds env i with s + i (or a list, one seed per env), as
-    `SyncVectorEnv`: each env draws its `start_speed` from its own generator.
+    `SyncVectorEnv`: each env draws its `start_speed` from its own generator. `config` is
+    one for all envs (a path, mapping, Config or FrogModel, as the single env's).
     """
 
     metadata = {
         "render_modes": ["rgb_array"],
         "render_fps": 4,
-        "autoreset_mode": AutoresetMode.SAME_STEP,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
     _DRAW_BLOCK = 64  # start speeds drawn per env at a time (one generator call per block)
 
@@ -53,7 +61,8 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
         self,
         num_envs: int = 1,
         render_mode: str | None = None,
-        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int | None = None,
         **options: Any,
     ):
         if (
@@ -61,14 +70,15 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
             or not isinstance(num_envs, (int, np.integer))
             or num_envs < 1
         ):
-            raise ValueError(f"num_envs must be an integer >= 1 (got {num_envs!r})")
+            raise ValueError(f"num_envs must be an integer >= 1 (got {shown(num_envs)})")
         try:
             self.autoreset_mode = AutoresetMode(autoreset_mode)
         except ValueError:
             raise ValueError(
                 f"autoreset_mode must be an AutoresetMode or one of "
-                f"{[mode.value for mode in AutoresetMode]} (got {autoreset_mode!r})"
+                f"{[mode.value for mode in AutoresetMode]} (got {shown(autoreset_mode)})"
             ) from None
+        self.max_episode_steps = _episode_limit(max_episode_steps)
         self._setup(options, render_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         n = self.num_envs = int(num_envs)
@@ -117,7 +127,7 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
             ):
                 raise ValueError(
                     f"options['reset_mask'] must be a bool array of shape ({n},) "
-                    f"with at least one True (got {mask!r})"
+                    f"with at least one True (got {shown(mask)})"
                 )
         for i in np.flatnonzero(mask):
             if seeds[i] is not None:
@@ -138,15 +148,16 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
                 )
             return self._step_with_resets(actions, ended)  # NEXT_STEP
         obs, rewards, terminated, columns = self.step_strokes(actions)
-        truncated = np.zeros(self.num_envs, dtype=bool)
-        if not terminated.any():
+        truncated = self.truncations()
+        done = terminated | truncated
+        if not done.any():
             return obs, rewards, terminated, truncated, self._info(columns, self._everywhere)
-        final = _read_only(terminated.copy())
+        final = _read_only(done.copy())
         if mode != AutoresetMode.SAME_STEP:
-            self._ended = terminated.copy()
+            self._ended = done.copy()
             return obs, rewards, terminated, truncated, self._info(columns, self._everywhere)
-        new_obs = self.reset_envs(terminated)
-        info = self._info(columns, _read_only(~terminated), reset=final)
+        new_obs = self.reset_envs(done)
+        info = self._info(columns, _read_only(~done), reset=final)
         info.update(
             final_obs=obs,
             _final_obs=final,
@@ -154,6 +165,13 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
             _final_info=final,
         )
         return new_obs, rewards, terminated, truncated, info
+
+    def truncations(self) -> np.ndarray:
+        """Whether each env's episode has had `max_episode_steps` steps (Gymnasium's
+        `TimeLimit`; all False without a limit)."""
+        if self.max_episode_steps is None:
+            return np.zeros(self.num_envs, dtype=bool)
+        return self._strokes_done >= self.max_episode_steps
 
     def _step_with_resets(self, actions, ended):
         """NEXT_STEP's step after an episode's end: reset the `ended` envs, step the others."""
@@ -170,10 +188,11 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
             for key, values in part.items():
                 columns[key] = np.zeros(n, dtype=values.dtype)
                 columns[key][stepping] = values
+        truncated = self.truncations() & ~ended
         obs = self.reset_envs(ended)
-        self._ended = terminated.copy()
+        self._ended = terminated | truncated
         info = self._info(columns, _read_only(~ended), reset=reset)
-        return obs, rewards, terminated, np.zeros(n, dtype=bool), info
+        return obs, rewards, terminated, truncated, info
 
     def _info(self, columns, stepped, reset=None):
         """Gymnasium's batched info: the step's `columns` where `stepped` (zero elsewhere),
@@ -261,6 +280,24 @@ class FrogSwimVectorEnv(FrogSwimTask, VectorEnv):
 
     def close_extras(self, **kwargs):
         self._close_renderer()
+
+
+def _episode_limit(max_episode_steps) -> int | None:
+    """`max_episode_steps` checked: None (or -1, as `gym.make`'s "no TimeLimit") or an
+    integer >= 1."""
+    if max_episode_steps is None or (
+        isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps == -1
+    ):
+        return None
+    if (
+        isinstance(max_episode_steps, (bool, np.bool_))
+        or not isinstance(max_episode_steps, (int, np.integer))
+        or max_episode_steps < 1
+    ):
+        raise ValueError(
+            f"max_episode_steps must be None or an integer >= 1 (got {shown(max_episode_steps)})"
+        )
+    return int(max_episode_steps)
 
 
 def _read_only(mask: np.ndarray) -> np.ndarray:
