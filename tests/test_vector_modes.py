@@ -256,3 +256,34 @@ def test_gymnasium_vector_wrappers_on_the_default_mode(kwargs):
         np.testing.assert_allclose(obs_a, obs_b, rtol=1e-6, atol=1e-7)
         np.testing.assert_array_equal(r_a, r_b)
     assert np.abs(obs_a).max() > 0.1 and np.abs(obs_a).max() <= 5  # normalised, clipped
+
+
+def test_sb3_adapter_truncates_as_dummy_vec_env_with_a_time_limit():
+    """SB3's adapter with `max_episode_steps`: the episodes SB3's DummyVecEnv over
+    `gym.make(..., max_episode_steps=N)` gives, `TimeLimit.truncated` where cut short."""
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from frog_env.env.sb3 import FrogSwimVecEnv
+
+    kwargs = dict(strokes=5, glide_duration=0.1, start_speed=(0.0, 0.3))
+    ours = FrogSwimVecEnv(3, max_episode_steps=2, **kwargs)
+    dummy = DummyVecEnv(
+        [lambda: gym.make("FrogSwim-v0", max_episode_steps=2, **kwargs) for _ in range(3)]
+    )
+    assert ours.seed(4) == dummy.seed(4)
+    np.testing.assert_array_equal(ours.reset(), dummy.reset())
+    rng = np.random.default_rng(0)
+    for _ in range(4):  # two episodes, each cut after 2 of its 5 strokes
+        actions = rng.uniform(-1, 1, (3, 3)).astype(np.float32)
+        (o1, r1, d1, i1), (o2, r2, d2, i2) = ours.step(actions), dummy.step(actions)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(d1, d2)
+        np.testing.assert_allclose(r1, r2, rtol=1e-6)
+        for a, b in zip(i1, i2, strict=True):
+            assert a["TimeLimit.truncated"] == b["TimeLimit.truncated"]
+            if "terminal_observation" in b:
+                np.testing.assert_array_equal(a["terminal_observation"], b["terminal_observation"])
+    assert d1.any() and all(info["TimeLimit.truncated"] for info in i1)
+    with pytest.raises(ValueError, match="takes no options"):
+        ours.set_options({"reset_mask": None})
