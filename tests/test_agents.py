@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -19,7 +20,8 @@ from frog_env.agents.policies import (
     random_search,
     rollout_return,
 )
-from frog_env.agents.train import RunConfigError, checkpoints, latest_checkpoint, load_run_config
+from frog_env.agents.run_config import RunConfigError, load_run_config
+from frog_env.agents.run_folder import checkpoints, latest_checkpoint
 from frog_env.cli import main
 
 TINY = {
@@ -220,37 +222,139 @@ def _one_line_error(capsys, *parts):
     return err
 
 
-def test_a_folder_holding_a_run_is_not_reused(run_copy, capsys):
+def test_a_folder_holding_another_run_is_not_reused(run_copy, capsys):
     config, run = run_copy
     before = _snapshot(run)
     assert main(["train", "--config", str(config), "--seed", "5", "--out", str(run)]) == 2
-    _one_line_error(
-        capsys,
-        f"{run} holds a run (config.yaml",
-        "--resume continues it",
-        "--overwrite replaces it",
-    )
+    _one_line_error(capsys, f"{run} holds another run: seed is 0 there, 5 here", "--overwrite")
     assert _snapshot(run) == before
-    assert (
-        main(
-            [
-                "train",
-                "--config",
-                str(config),
-                "--seed",
-                "5",
-                "--timesteps",
-                "128",
-                "--overwrite",
-                "--out",
-                str(run),
-            ]
-        )
-        == 0
-    )
+    argv = ["--seed", "5", "--timesteps", "128", "--overwrite", "--out", str(run)]
+    assert main(["train", "--config", str(config), *argv]) == 0
     assert load_run_config(run / "config.yaml")["seed"] == 5
     assert [p.name for p in (run / "checkpoints").iterdir()] == ["ppo_128_steps.zip"]
     assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [128]
+    assert not (run / "evaluation.md").exists()  # nothing of the old run is mixed in
+
+
+def test_the_same_command_again_keeps_the_finished_run(run_copy, capsys):
+    """Running the same `frogswim train` twice (the Quickstart): the second finds this run
+    finished and keeps it, untouched; one still short of its target is left to --resume."""
+    config, run = run_copy
+    before = _snapshot(run)
+    assert main(["train", "--config", str(config), "--out", str(run)]) == 0
+    out = capsys.readouterr().out
+    assert f"{run} holds this run, trained to 256 timesteps: kept" in out
+    assert "trained 256 timesteps" in out
+    assert _snapshot(run) == before
+    assert main(["train", "--config", str(config), "--timesteps", "384", "--out", str(run)]) == 2
+    _one_line_error(capsys, "holds this run, at 256 timesteps of 384: --resume continues it")
+
+
+def test_overwrite_deletes_only_what_the_run_recorded(run_copy):
+    """Other tools' files in a run folder survive --overwrite; only the run's are replaced."""
+    config, run = run_copy
+    (run / "checkpoints" / "weights.ckpt").write_text("another tool's")
+    (run / "tensorboard" / "notes.txt").write_text("mine")
+    (run / "evaluation.md").write_text("the old run's evaluation")
+    (run / "notes.md").write_text("mine")
+    argv = ["--timesteps", "128", "--overwrite", "--out", str(run)]
+    assert main(["train", "--config", str(config), *argv]) == 0
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
+        "ppo_128_steps.zip",
+        "weights.ckpt",
+    ]
+    assert sorted(p.name for p in (run / "tensorboard").iterdir()) == ["notes.txt", "ppo_1"]
+    assert (run / "notes.md").read_text() == "mine" and not (run / "evaluation.md").exists()
+
+
+def test_a_folder_of_another_tools_files_is_refused_even_with_overwrite(tmp_path, capsys):
+    config = _write_config(tmp_path / "tiny.yaml")
+    project = tmp_path / "project"
+    (project / "checkpoints").mkdir(parents=True)
+    (project / "checkpoints" / "weights.pt").write_text("not ours")
+    (project / "model.zip").write_text("not ours")
+    before = _snapshot(project)
+    for flag in ([], ["--overwrite"], ["--resume"]):
+        assert main(["train", "--config", str(config), "--out", str(project), *flag]) == 2
+        _one_line_error(capsys, "holds checkpoints, model.zip but no meta.json of a frogswim run")
+    (project / "experiment.yaml").write_text("base: ppo_sprint\n")
+    assert main(["train", "--config", str(config), "--out", str(project), "--overwrite"]) == 2
+    _one_line_error(capsys, "holds an experiment (experiment.yaml)")
+    assert _snapshot(project) == {**before, Path("experiment.yaml"): b"base: ppo_sprint\n"}
+
+
+@pytest.mark.parametrize("out", ["", "/", "HOME"])
+def test_out_must_be_a_folder_of_its_own(tmp_path, capsys, out):
+    config = _write_config(tmp_path / "tiny.yaml")
+    out = str(Path.home()) if out == "HOME" else out
+    listing = sorted(Path(out or ".").iterdir())
+    assert main(["train", "--config", str(config), "--out", out, "--overwrite"]) == 2
+    _one_line_error(capsys, "--out")
+    assert sorted(Path(out or ".").iterdir()) == listing
+
+
+def _edit_data(path, **changes):
+    """Rewrite keys of the `data` entry of an SB3 model file."""
+    import io
+    import zipfile
+
+    with zipfile.ZipFile(path) as zf:
+        entries = {info.filename: zf.read(info) for info in zf.infolist()}
+    data = json.loads(entries["data"])
+    data.update(changes)
+    entries["data"] = json.dumps(data).encode()
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as zf:
+        for name, content in entries.items():
+            zf.writestr(name, content)
+    path.write_bytes(buffer.getvalue())
+
+
+def test_evaluate_refuses_damaged_run_files_naming_them(run_copy, capsys):
+    import io
+    import zipfile
+
+    _, run = run_copy
+    model, config_text = (run / "model.zip").read_bytes(), (run / "config.yaml").read_text()
+    (run / "model.zip").write_bytes(model[: len(model) // 2])
+    assert main(["evaluate", str(run)]) == 2
+    _one_line_error(capsys, f"{run / 'model.zip'} is damaged")
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(model)) as src, zipfile.ZipFile(buffer, "w") as dst:
+        for item in src.infolist():
+            dst.writestr(item, b"junk" if item.filename == "policy.pth" else src.read(item))
+    (run / "model.zip").write_bytes(buffer.getvalue())
+    assert main(["evaluate", str(run)]) == 2
+    _one_line_error(capsys, f"{run / 'model.zip'} is damaged")
+    (run / "model.zip").write_bytes(model)
+    # Truncated, config.yaml still reads as YAML, and would evaluate under defaults.
+    (run / "config.yaml").write_text(config_text[: config_text.index("frogswim:")])
+    assert main(["evaluate", str(run)]) == 2
+    err = _one_line_error(capsys, f"{run / 'config.yaml'} is damaged", "restore it")
+    assert "--overwrite" not in err  # it does not advise deleting the user's run
+    assert main(["train", "--config", str(run / "tiny.yaml"), "--resume", "--out", str(run)]) == 2
+
+
+def test_resume_skips_a_model_of_another_run(run_copy, capsys):
+    """model.zip holding an impossible step count, or a checkpoint whose step count is past
+    the run's target or whose PPO arguments differ, is not this run's."""
+    from stable_baselines3 import PPO
+
+    config, run = run_copy
+    _edit_data(run / "model.zip", num_timesteps=-5)
+    _edit_data(run / "checkpoints" / "ppo_256_steps.zip", n_steps=64)
+    argv = ["--resume", "--timesteps", "384", "--out", str(run)]
+    assert main(["train", "--config", str(config), *argv]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("frogswim: warning: 2 newer file(s) skipped (model.zip: not this run's")
+    assert "holds -5 timesteps" in err and err.endswith("ppo_128_steps.zip\n")
+    assert PPO.load(run / "model.zip", device="cpu").num_timesteps == 384
+    (run / "model.zip").rename(run / "checkpoints" / "ppo_99999999_steps.zip")
+    for path in (run / "checkpoints").glob("ppo_*[0-9]_steps.zip"):
+        if path.name != "ppo_99999999_steps.zip":
+            path.unlink()
+    assert main(["train", "--config", str(config), *argv]) == 2
+    _one_line_error(capsys, "no readable checkpoint of this run", "99999999 timesteps, past")
 
 
 @pytest.mark.parametrize("flag", ["--resume", "--overwrite"])
@@ -302,7 +406,7 @@ def test_resume_falls_back_past_a_corrupt_checkpoint_and_keeps_evaluations(run_c
         == 0
     )
     err = capsys.readouterr().err
-    assert err.startswith("frogswim: warning: 1 newer file(s) unreadable (ppo_256_steps.zip: ")
+    assert err.startswith("frogswim: warning: 1 newer file(s) skipped (ppo_256_steps.zip: ")
     assert err.endswith(f"resuming from {run / 'checkpoints' / 'ppo_128_steps.zip'}\n")
     assert err.count("\n") == 1
     assert PPO.load(run / "model.zip", device="cpu").num_timesteps == 384
@@ -409,9 +513,13 @@ def test_resume_of_a_folder_without_a_run_starts_it(tmp_path):
     assert load_run_config(tmp_path / "new" / "config.yaml") == load_run_config(config)
 
 
-def test_resume_with_unreadable_evaluations_is_one_line_and_changes_nothing(run_copy, capsys):
+@pytest.mark.parametrize("damage", ["junk", "truncated"])
+def test_resume_with_unreadable_evaluations_is_one_line_and_changes_nothing(
+    run_copy, capsys, damage
+):
     config, run = run_copy
-    (run / "evaluations.npz").write_bytes(b"not an npz")
+    path = run / "evaluations.npz"
+    path.write_bytes(b"not an npz" if damage == "junk" else path.read_bytes()[:300])
     before = _snapshot(run)
     assert (
         main(

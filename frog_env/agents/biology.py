@@ -14,7 +14,8 @@ from ..io import write_yaml
 from ..research.biology import PPO_OBJECTIVES
 from ..research.frogs import STROKE_AXES, live_frogs
 from .policies import rollout_return
-from .train import ENV_ID, train
+from .run_config import ENV_ID
+from .train import train
 
 
 def ppo_subset(

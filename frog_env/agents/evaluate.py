@@ -18,22 +18,21 @@ from frog_env.io import atomic_path, write_json, write_text
 from frog_env.research.frogs import live_frogs
 
 from .policies import grid_search, rollout_return
-from .train import ENV_ID, load_run_config
+from .run_config import ENV_ID
+from .run_folder import load_saved_model, saved_config
 
 FROG_DRAWS = 200  # strokes drawn per frog from its mean +- s.d.
 
 
 def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
-    from stable_baselines3 import PPO
-
     run = Path(run_dir)
     if not (run / "model.zip").exists():
         raise FileNotFoundError(f"{run / 'model.zip'} not found: is {run} a finished training run?")
-    config = load_run_config(run / "config.yaml")
+    config = saved_config(run)
     env_kwargs = config.get("env_kwargs", {})
     env = gym.make(ENV_ID, **env_kwargs)
     task = env.unwrapped
-    agent = PPO.load(run / "model.zip", device="cpu")
+    agent = load_saved_model(run / "model.zip")
 
     learned_return, learned_strokes = rollout_return(env, agent, seed=seed)
     optimum = grid_search(env, *grid)

@@ -36,7 +36,7 @@ from typing import Any
 from frog_env.config import ConfigError, config_path, read_yaml, shown
 from frog_env.io import atomic_path, write_text, write_yaml
 
-from .train import config_file, load_run_config
+from .run_config import config_file, load_run_config
 
 KEYS = {"base", "timesteps", "grid", "samples"}
 SEED = "seed"
