@@ -488,7 +488,11 @@ def test_numbers_and_defaults_of_a_training_config(tmp_path):
     assert ppo_arguments(config) == {"learning_rate": 3e-4, "clip_range": 0.2}
 
 
-def test_shipped_config_by_name_from_any_folder(tmp_path, monkeypatch, capsys):
+def test_shipped_config_by_name_from_any_folder_and_the_same_command_twice(
+    tmp_path, monkeypatch, capsys
+):
+    """The Quickstart's `frogswim train --config ppo_peak_velocity --out ...` (shorter), from
+    any folder, run twice: the second run keeps the first's finished run, untouched."""
     from frog_env.config import shipped_configs
 
     monkeypatch.chdir(tmp_path)
@@ -496,13 +500,17 @@ def test_shipped_config_by_name_from_any_folder(tmp_path, monkeypatch, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == list(shipped_configs())
     assert all(len(line.split()) > 3 for line in lines)  # each with what it is
-    assert (
-        main(["train", "--config", "ppo_peak_velocity", "--timesteps", "512", "--out", "run"]) == 0
-    )
+    command = ["train", "--config", "ppo_peak_velocity", "--timesteps", "512", "--out", "run"]
+    assert main(command) == 0
     assert load_run_config(tmp_path / "run" / "config.yaml") == {
         **load_run_config(shipped_configs()["ppo_peak_velocity"]),
         "n_timesteps": 512,
     }
+    before = _snapshot(tmp_path / "run")
+    capsys.readouterr()
+    assert main(command) == 0
+    assert "holds this run, trained to 512 timesteps: kept" in capsys.readouterr().out
+    assert _snapshot(tmp_path / "run") == before
 
 
 def test_resume_of_a_folder_without_a_run_starts_it(tmp_path):
@@ -586,3 +594,51 @@ def test_rl_zoo_linear_schedules(tmp_path):
     )
     with pytest.raises(RunConfigError, match=r"gamma must be a finite number \(got 'lin_0.99'\)"):
         load_run_config(path)
+
+
+def test_a_train_started_while_another_is_slow_to_start_is_refused(tmp_path, monkeypatch, capsys):
+    """B takes the folder's lock, then is slow to start (a stall injected where it builds its
+    envs: a cold compile, a loaded machine); A, the same command without --seed, is refused
+    meanwhile, and B's run is the folder's alone."""
+    import threading
+
+    from frog_env.agents import train as train_module
+
+    config = _write_config(tmp_path / "tiny.yaml", n_timesteps=128)
+    run = tmp_path / "D"
+    stalled, go_on, real = threading.Event(), threading.Event(), train_module._envs
+
+    def slow_envs(cfg):
+        stalled.set()
+        assert go_on.wait(60)
+        return real(cfg)
+
+    monkeypatch.setattr(train_module, "_envs", slow_envs)
+    b = threading.Thread(
+        target=train_module.train, args=(config, run), kwargs=dict(seed=7, progress=False)
+    )
+    b.start()
+    try:
+        assert stalled.wait(60)
+        monkeypatch.setattr(train_module, "_envs", real)
+        assert main(["train", "--config", str(config), "--out", str(run)]) == 2
+        _one_line_error(capsys, f"{run}: another frogswim train is running in it")
+    finally:
+        go_on.set()
+        b.join(120)
+    assert load_run_config(run / "config.yaml")["seed"] == 7
+    assert [p.name for p in (run / "tensorboard").iterdir()] == ["ppo_1"]
+
+
+def test_resume_takes_the_seed_the_command_does_not_give_from_the_run(tmp_path):
+    """`--seed 3`, then `--resume` without it: the run's seed 3, not the file's 0."""
+    from stable_baselines3 import PPO
+
+    config = _write_config(tmp_path / "tiny.yaml", n_timesteps=128)
+    run = tmp_path / "run"
+    assert main(["train", "--config", str(config), "--seed", "3", "--out", str(run)]) == 0
+    argv = ["--resume", "--timesteps", "256", "--out", str(run)]
+    assert main(["train", "--config", str(config), *argv]) == 0
+    assert load_run_config(run / "config.yaml")["seed"] == 3
+    assert PPO.load(run / "model.zip", device="cpu").num_timesteps == 256
+    assert main(["train", "--config", str(config), "--seed", "4", *argv]) == 2  # given: compared
