@@ -74,9 +74,6 @@ def train(
     progress: bool = True,
     callback=None,
 ):
-    import torch
-    from stable_baselines3 import PPO
-
     # 1. Config: the file's blocks, with the command line's overrides (`given`).
     config, given = load_run_config(config_source), set()
     if timesteps is not None:
@@ -101,6 +98,9 @@ def train(
         env, eval_env = _envs(config)
 
         # 4. PPO: a new one from the config, or the run's newest model of this run.
+        import torch
+        from stable_baselines3 import PPO
+
         torch.set_num_threads(config["torch_threads"])
         tensorboard_log = str(run / "tensorboard")
         model = None
