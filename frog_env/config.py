@@ -46,6 +46,9 @@ def _finite(x: float) -> bool:
 
 
 _RULE_TEXT = {_positive: "> 0", _non_negative: ">= 0", _finite: "finite"}
+# Every number of a frog's model (SI units) lies far inside this window; beyond it a
+# quotient of them (a step of a stroke 5e-324 s long) is no longer a float.
+MAGNITUDE = (1e-9, 1e9)
 
 
 def _number(rule, doc: str, kind: type = float):
@@ -82,6 +85,12 @@ class Section:
                 raise ConfigError(f"{where} must be finite (got {shown(value)})")
             if kind is int and value != int(value):
                 raise ConfigError(f"{where} must be an integer (got {shown(value)})")
+            if value != 0 and not MAGNITUDE[0] <= abs(value) <= MAGNITUDE[1]:
+                zero = "" if rule is _positive else ", or 0"
+                raise ConfigError(
+                    f"{where} must lie within [{MAGNITUDE[0]:g}, {MAGNITUDE[1]:g}] in "
+                    f"magnitude{zero} (got {shown(value)})"
+                )
             if not rule(value):
                 raise ConfigError(f"{where} must be {_RULE_TEXT[rule]} (got {shown(value)})")
             object.__setattr__(self, f.name, kind(value))

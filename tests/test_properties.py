@@ -11,12 +11,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from frog_env import ConfigError, io, load_config
 from frog_env.cli import UsageError, build_parser, main
 
 DEFAULTS = load_config().to_dict()
 KEYS = [(section, key) for section, values in DEFAULTS.items() for key in values]
+NUMBER_KEYS = [(s, k) for s, k in KEYS if not isinstance(DEFAULTS[s][k], str)]
 
 numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
@@ -56,6 +58,33 @@ def test_any_config_value_is_taken_exactly_or_refused_naming_the_key(key, value)
     else:  # a finite real number, taken at its value (steps: an even integer)
         assert not isinstance(value, (bool, np.bool_)) and math.isfinite(taken)
         assert taken == float(value) and type(taken) is type(DEFAULTS[section][name])
+
+
+edges = st.sampled_from([5e-324, 2.2e-308, 1e-300, 1e-9, 1e9, 1e300, 1.7e308, 10**300])
+
+
+@given(st.dictionaries(st.sampled_from(NUMBER_KEYS), edges.map(lambda x: x), max_size=3))
+@settings(max_examples=150)
+def test_numbers_at_the_edges_of_the_type_are_a_model_or_one_line(overrides):
+    """Subnormal, huge and int-beyond-float values anywhere: a ConfigError naming a key, or
+    a model whose stroke is finite or refused in one line (never ZeroDivision, Overflow)."""
+    from frog_env import load_model
+
+    mapping = {}
+    for (section, name), value in overrides.items():
+        mapping.setdefault(section, {})[name] = value
+    try:
+        model = load_model(mapping)
+    except ConfigError as exc:
+        _one_line(str(exc))
+        assert any(f"{s}.{n}" in str(exc) for s, n in overrides)
+        return
+    try:
+        result = model.simulate(0.4, 30.0, series=False)
+    except ValueError as exc:
+        _one_line(str(exc))
+        return
+    assert np.isfinite(result.peak_velocity)
 
 
 @given(st.dictionaries(st.sampled_from(KEYS), values, max_size=4))
@@ -202,3 +231,72 @@ def test_training_config_is_valid_or_one_line_error_naming_the_file(changes):
     for key in ("gamma", "learning_rate"):
         if key in changes:
             assert math.isfinite(config[key]) and not isinstance(config[key], bool)
+
+
+ENV_OPTIONS = [
+    "reward",
+    "strokes",
+    "glide_duration",
+    "start_speed",
+    "fixed_phase",
+    "target_speed",
+    "cost_weight",
+    "power_cap",
+    "glide_action",
+    "max_glide",
+    "config",
+    "max_episode_steps",
+    "render_mode",
+]
+
+
+@given(st.dictionaries(st.sampled_from(ENV_OPTIONS), st.one_of(values, edges), max_size=2))
+@settings(max_examples=100)
+def test_any_env_kwargs_make_an_env_that_steps_or_are_one_line(kwargs):
+    """gym.make_vec's keywords of every kind: a native vector env whose step is finite and
+    in its spaces, or a one-line ValueError naming an option."""
+    import gymnasium as gym
+
+    import frog_env  # noqa: F401
+
+    try:
+        vec = gym.make_vec("FrogSwim-v0", 2, vectorization_mode="vector_entry_point", **kwargs)
+    except ValueError as exc:
+        _one_line(str(exc))
+        assert any(name in str(exc) for name in kwargs), str(exc)
+        return
+    obs, _ = vec.reset(seed=0)
+    obs, rewards, *_ = vec.step(np.zeros(vec.action_space.shape, np.float32))
+    assert vec.observation_space.contains(obs) and np.isfinite(rewards).all()
+
+
+action_arrays = st.sampled_from([np.float16, np.float32, np.float64, np.int8, np.int64]).flatmap(
+    lambda dtype: hnp.arrays(
+        dtype,
+        (3, 3),
+        elements=st.floats(allow_nan=True, allow_infinity=True, width=16)
+        if np.issubdtype(dtype, np.floating)
+        else st.integers(-100, 100),
+    )
+)
+
+
+@given(action_arrays)
+@settings(max_examples=100)
+def test_any_vector_actions_step_or_are_refused_in_one_line(actions):
+    """Actions of any real dtype and value: clipped into the box and stepped (the same as
+    their float64 values, clipped), or, with a NaN or inf, a one-line ValueError."""
+    from frog_env.env import FrogSwimVectorEnv
+
+    vec = FrogSwimVectorEnv(num_envs=3, autoreset_mode="SameStep", strokes=2)
+    vec.reset(seed=0)
+    if not np.isfinite(actions.astype(np.float64)).all():
+        with pytest.raises(ValueError, match="action must be finite") as err:
+            vec.step(actions)
+        _one_line(str(err.value).split(" (got")[0])
+        return
+    obs, rewards, _, _, info = vec.step(actions)
+    clipped = np.clip(actions.astype(np.float64), -1, 1)
+    assert np.array_equal(info["action_clipped"], (clipped != actions.astype(np.float64)).any(1))
+    assert vec.observation_space.contains(obs) and np.isfinite(rewards).all()
+    np.testing.assert_allclose(info["trans"], (clipped[:, 0] + 1) / 2 * 0.8, rtol=1e-6)

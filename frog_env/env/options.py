@@ -8,6 +8,7 @@ import dataclasses
 import math
 import numbers
 import os
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -37,10 +38,14 @@ def _real(value) -> bool:
 
 
 def _finite(value) -> bool:
+    """A real number that is finite and not subnormal (the model refuses subnormal inputs)."""
     try:
-        return _real(value) and math.isfinite(value)
+        return _real(value) and math.isfinite(value) and (value == 0 or abs(value) >= _NORMAL)
     except OverflowError:  # an int beyond float's range
         return False
+
+
+_NORMAL = sys.float_info.min
 
 
 def speed_range(start_speed) -> tuple[float, float]:
@@ -53,7 +58,7 @@ def speed_range(start_speed) -> tuple[float, float]:
     ):
         raise ValueError(
             f"start_speed must be a speed in [0, {SPEED_BOUND:g}] m/s or a range "
-            f"(low, high) with 0 <= low <= high <= {SPEED_BOUND:g} "
+            f"(low, high) with 0 <= low <= high <= {SPEED_BOUND:g}, no subnormal number "
             f"(got {shown(start_speed)})"
         )
     return float(values[0]), float(values[1])
@@ -88,7 +93,7 @@ class EnvOptions:
         return cls(**options)
 
     def __post_init__(self):
-        if self.reward not in REWARDS:
+        if not isinstance(self.reward, str) or self.reward not in REWARDS:
             raise ValueError(
                 f"reward must be one of {', '.join(REWARDS)} (got {shown(self.reward)})"
             )
@@ -115,7 +120,7 @@ class EnvOptions:
                 f"all envs (got a {type(self.config).__name__})"
             )
         if self.fixed_phase is not None and not (
-            _real(self.fixed_phase) and abs(self.fixed_phase) <= PHASE_RANGE
+            _finite(self.fixed_phase) and abs(self.fixed_phase) <= PHASE_RANGE
         ):
             raise ValueError(
                 f"fixed_phase must be None or a number in [-{PHASE_RANGE}, {PHASE_RANGE}] "
@@ -128,7 +133,7 @@ class EnvOptions:
             )
         if not isinstance(self.glide_action, (bool, np.bool_)):
             raise ValueError(f"glide_action must be True or False (got {shown(self.glide_action)})")
-        if not (_real(self.max_glide) and 0 < self.max_glide <= MAX_GLIDE_BOUND):
+        if not (_finite(self.max_glide) and 0 < self.max_glide <= MAX_GLIDE_BOUND):
             raise ValueError(
                 f"max_glide must be a duration in (0, {MAX_GLIDE_BOUND:g}] s "
                 f"(got {shown(self.max_glide)})"
@@ -139,6 +144,10 @@ class EnvOptions:
                 f"sets each glide (got {shown(self.glide_duration)})"
             )
         cap = self.power_cap
+        for name in ("cost_weight", "power_cap"):
+            value = getattr(self, name)
+            if value is not None and not _finite(value):
+                raise ValueError(f"{name} must be a finite number (got {shown(value)})")
         normalised = {
             "strokes": int(strokes),
             "glide_duration": float(self.glide_duration),

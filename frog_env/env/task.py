@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..config import shown
 from ..model import FrogModel, load_model
 from ..objectives import reference_stroke, reference_work
 from .options import EnvOptions
@@ -82,7 +83,7 @@ class FrogSwimTask:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None "
-                f"(got {render_mode!r})"
+                f"(got {shown(render_mode)})"
             )
         self.render_mode = render_mode
         self._model = o.config if isinstance(o.config, FrogModel) else load_model(o.config)
