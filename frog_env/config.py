@@ -85,14 +85,14 @@ class Section:
                 raise ConfigError(f"{where} must be finite (got {shown(value)})")
             if kind is int and value != int(value):
                 raise ConfigError(f"{where} must be an integer (got {shown(value)})")
+            if not rule(value):
+                raise ConfigError(f"{where} must be {_RULE_TEXT[rule]} (got {shown(value)})")
             if value != 0 and not MAGNITUDE[0] <= abs(value) <= MAGNITUDE[1]:
                 zero = "" if rule is _positive else ", or 0"
                 raise ConfigError(
                     f"{where} must lie within [{MAGNITUDE[0]:g}, {MAGNITUDE[1]:g}] in "
                     f"magnitude{zero} (got {shown(value)})"
                 )
-            if not rule(value):
-                raise ConfigError(f"{where} must be {_RULE_TEXT[rule]} (got {shown(value)})")
             object.__setattr__(self, f.name, kind(value))
 
 
