@@ -11,6 +11,7 @@ from frog_env.cli import main
 
 experiment = pytest.importorskip("frog_env.agents.experiment")
 pytest.importorskip("ray")
+from frog_env.agents.experiment_results import SUMMARY_COLUMNS, summary_cells  # noqa: E402
 
 TINY = {
     "base": "ppo_peak_velocity",
@@ -73,6 +74,11 @@ def test_a_failed_trial_is_recorded_the_others_go_on_and_a_rerun_resumes(tmp_pat
     assert rows["peak_velocity"]["return"] == done["return"]
     summary = (out / "summary.md").read_text()
     assert "| glide_velocity | 1 |" in summary and "| peak_velocity | 1 |" in summary
+    optima = json.loads((out / "optima.json").read_text())  # one per reward, kept for reruns
+    assert len(optima) == 2
+    assert {v["optimum"]["reward"] for v in optima.values()} == {
+        float(rows[r]["optimum_return"]) for r in ("peak_velocity", "glide_velocity")
+    }
 
     other = _write(tmp_path / "other.yaml", {**TINY, "timesteps": 1024})
     assert main(["experiment", "--config", str(other), "--out", str(out)]) == 2  # not resumed
@@ -89,6 +95,8 @@ def test_a_failed_trial_is_recorded_the_others_go_on_and_a_rerun_resumes(tmp_pat
         ({"samples": 2, "grid": {"seed": [0, 1]}}, "samples"),
         ({"trials": 3}, "unknown key(s) trials"),
         ({"base": "no_such_config"}, "no_such_config"),
+        ({"grid": {"seed": [0, 0]}}, "grid.seed gives 0 twice; each value is one trial"),
+        ({"grid": {"env_kwargs.reward": ["distance", "distance"]}}, "gives distance twice"),
     ],
 )
 def test_a_bad_experiment_file_is_one_line_naming_the_value(tmp_path, capsys, change, message):
@@ -155,14 +163,76 @@ def test_summary_is_mean_and_sd_over_seeds_of_each_other_cell():
             "seed": s,
             "status": "finished",
             "ratio": v,
-            **{c: 1.0 for c in experiment.SUMMARY_COLUMNS if c != "ratio"},
+            **{c: 1.0 for c in SUMMARY_COLUMNS if c != "ratio"},
         }
         for (r, s), v in ratios.items()
     ]
     rows.append({"env_kwargs.reward": "b", "seed": 2, "status": "failed"})
-    cells = {c["env_kwargs.reward"]: c for c in experiment.summary_cells(spec, rows)}
+    cells = {c["env_kwargs.reward"]: c for c in summary_cells(spec, rows)}
     assert cells["a"]["n"] == 3 and cells["b"]["n"] == 2  # the failed trial is left out
     assert cells["a"]["ratio"] == pytest.approx(
         (statistics.mean([0.5, 0.7, 0.9]), statistics.stdev([0.5, 0.7, 0.9]))
     )
     assert cells["b"]["ratio"] == pytest.approx((0.3, statistics.stdev([0.2, 0.4])))
+
+
+def test_a_training_run_folder_is_refused(tmp_path, capsys):
+    spec = _write(tmp_path / "tiny.yaml", TINY)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "meta.json").write_text("{}")
+    assert main(["experiment", "--config", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds a training run; give another --out" in err
+    assert sorted(p.name for p in out.iterdir()) == ["meta.json"]
+
+
+def test_trials_sharing_a_reward_and_config_share_their_optima():
+    """The seeds experiment (3 rewards x 5 seeds): 3 optima to compute, not 15."""
+    spec = experiment.load_experiment("seeds")
+    keys = {
+        experiment.optima_key(spec.trial_config(cell).get("env_kwargs", {}))
+        for cell in spec.cells()
+    }
+    assert len(spec.cells()) == 15 and len(keys) == 3
+    morphology = experiment.load_experiment("morphology")  # one reward, 4 foot lengths
+    keys = {
+        experiment.optima_key(morphology.trial_config(cell).get("env_kwargs", {}))
+        for cell in morphology.cells()
+    }
+    assert len(keys) == len(morphology.grid["env_kwargs.config.foot.length"])
+
+
+@pytest.mark.slow
+def test_a_killed_experiment_leaves_no_process_behind(tmp_path):
+    """SIGKILL of `frogswim experiment` mid-trial: every process it started (Ray's daemons,
+    agents and trial workers) is gone soon after; the same command then resumes."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    spec = _write(tmp_path / "tiny.yaml", {**TINY, "timesteps": 4096})
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
+    proc = subprocess.Popen(
+        [*command, "--out", str(out), "--num-cpus", "2"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    started, descendants = time.time(), {}
+    while time.time() - started < 300 and not list(out.glob("trials/*/checkpoints/*.zip")):
+        for p in psutil.Process(proc.pid).children(recursive=True):
+            descendants[p.pid] = p
+        time.sleep(0.2)
+    assert list(out.glob("trials/*/checkpoints/*.zip")), "no trial started"
+    workers = [p for p in descendants.values() if p.is_running()]
+    assert len(workers) >= 3  # Ray's daemons and the trials' workers
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    gone, alive = psutil.wait_procs(workers, timeout=60)
+    assert not alive, [p.name() for p in alive]

@@ -24,7 +24,21 @@ from .run_folder import load_saved_model, saved_config
 FROG_DRAWS = 200  # strokes drawn per frog from its mean +- s.d.
 
 
-def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
+def reward_optima(env_kwargs: dict, grid=(33, 33, 21)) -> dict:
+    """What a run of these env arguments is set beside: the grid optimum (`optimum`) and,
+    where it applies, the gradient optimum (`gradient_optimum`). Runs that share a reward and
+    config share these (`frogswim experiment` computes them once)."""
+    env = gym.make(ENV_ID, **env_kwargs)
+    optima = {"optimum": grid_search(env, *grid)}
+    gradient = gradient_optimum_stroke(env.unwrapped, env_kwargs)
+    if gradient is not None:
+        optima["gradient_optimum"] = gradient
+    return optima
+
+
+def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0, optima=None) -> dict:
+    """Evaluate the run in `run_dir`, against `optima` (`reward_optima` of its env
+    arguments, computed here if not given)."""
     run = Path(run_dir)
     if not (run / "model.zip").exists():
         raise FileNotFoundError(f"{run / 'model.zip'} not found: is {run} a finished training run?")
@@ -35,7 +49,8 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
     agent = load_saved_model(run / "model.zip")
 
     learned_return, learned_strokes = rollout_return(env, agent, seed=seed)
-    optimum = grid_search(env, *grid)
+    optima = reward_optima(env_kwargs, grid) if optima is None else optima
+    optimum = optima["optimum"]
     stroke = task.model.config.stroke
     max_trans, max_rot = stroke.max_translational_velocity, stroke.max_rotational_velocity
     rng = np.random.default_rng(seed)
@@ -80,9 +95,8 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
         "ratio": learned_return / optimum["reward"] if optimum["reward"] else None,
         "frogs": frogs,
     }
-    gradient = gradient_optimum_stroke(task, env_kwargs)
-    if gradient is not None:
-        result["gradient_optimum"] = gradient
+    if "gradient_optimum" in optima:
+        result["gradient_optimum"] = optima["gradient_optimum"]
     if result["strokes_per_episode"] > 1:
         # The grid optimum is the best constant stroke; a policy may do better by reacting to
         # its speed (for negative rewards "better" is a ratio below 1: report the gain).

@@ -1,74 +1,62 @@
 """A grid of training runs as Ray Tune trials, one CPU each (docs/scaling.md).
 
     frogswim experiment --config seeds --out runs/seeds [--address ADDR] [--num-cpus N]
+                        [--dashboard]
 
-The experiment file (YAML) gives `base`, a training config (a shipped name or a path);
-`timesteps`, each trial's length; `grid`, dotted keys into the training config (as
-`load_run_config` reads it: `seed`, `env_kwargs.reward`, `env_kwargs.config.foot.length`),
-each with a list of values, every combination a trial; and optionally `samples`, repeats of
-each combination with consecutive seeds (when `seed` is not a grid key).
+The experiment file (YAML, the record `Experiment`) gives `base`, a training config (a
+shipped name or a path); `timesteps`, each trial's length; `grid`, dotted keys into the
+training config (as `load_run_config` reads it: `seed`, `env_kwargs.reward`,
+`env_kwargs.config.foot.length`), each with a list of distinct values, every combination a
+trial; and optionally `samples`, repeats of each combination with consecutive seeds (when
+`seed` is not a grid key).
 
 Each trial trains a normal run folder, `OUT/trials/<grid values>` (what `frogswim train`
-writes), reports its progress to Tune, and is evaluated by `frog_agents.evaluate`. A trial
-that fails is recorded with its error; the others go on. Running the same command again
-restores the experiment from `OUT/tune` (Tune's own state): finished trials are kept,
-interrupted ones continue from their newest checkpoint, failed ones start again (a folder
-holding another experiment, `OUT/experiment.yaml`, is refused). At the
-end: `OUT/results.csv`, one row a trial, and `OUT/summary.md` with `OUT/summary.png`, the
-mean +- s.d. over seeds of every other grid cell.
+writes), reports its progress to Tune, and is evaluated by `frog_env.agents.evaluate`
+against the optima of its reward and config, computed once for all trials that share them
+(`OUT/optima.json`). A trial that fails is recorded with its error; the others go on.
+Running the same command again restores the experiment from `OUT/tune` (Tune's own state):
+finished trials are kept, interrupted ones continue from their newest checkpoint, failed
+ones start again (a folder holding another experiment, or a training run, is refused). At
+the end, `experiment_results` writes `OUT/results.csv` and `OUT/summary.md`.
+
+A local Ray is the command's own: its dashboard is off unless `--dashboard` (then on
+127.0.0.1), and a watchdog process ends every process of its Ray session if the command is
+killed, even by SIGKILL.
 """
 
 from __future__ import annotations
 
 import copy
-import csv
-import io
+import dataclasses
+import hashlib
 import itertools
+import json
 import math
 import os
+import subprocess
+import sys
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from frog_env.config import ConfigError, config_path, read_yaml, shown
-from frog_env.io import atomic_path, write_text, write_yaml
+from frog_env.io import write_json, write_yaml
 
+from .experiment_results import (
+    SAMPLE,
+    SEED,
+    result_row,
+    trial_name,
+    write_results_csv,
+    write_summary,
+)
 from .run_config import config_file, load_run_config
+from .run_folder import MANIFEST
 
-KEYS = {"base", "timesteps", "grid", "samples"}
-SEED = "seed"
-SAMPLE = "sample"  # the repeat of a grid cell, when `samples` > 1
-# results.csv, after the grid's keys; status is finished, failed (with its error) or
-# unfinished (interrupted: the next run of the command continues it).
-RESULT_COLUMNS = (
-    "status",
-    "learned_trans",
-    "learned_rot",
-    "learned_phase",
-    "return",
-    "optimum_return",
-    "optimum_trans",
-    "optimum_rot",
-    "optimum_phase",
-    "ratio",
-    "timesteps",
-    "wall_time_s",
-    "timesteps_per_s",
-    "run_dir",
-    "error",
-)
-# Averaged over seeds in summary.md.
-SUMMARY_COLUMNS = (
-    "return",
-    "ratio",
-    "learned_trans",
-    "learned_rot",
-    "learned_phase",
-    "timesteps_per_s",
-)
+OPTIMA = "optima.json"
 
 
 class ExperimentError(ConfigError):
@@ -77,13 +65,20 @@ class ExperimentError(ConfigError):
 
 @dataclass(frozen=True)
 class Experiment:
-    """An experiment file, checked: the base training config (flat, as `load_run_config`
-    returns it) and the grid (dotted key -> values)."""
+    """An experiment file, checked (`load_experiment`); each field's rule is in its doc."""
 
-    source: str
-    base: dict[str, Any]
-    timesteps: int
-    grid: dict[str, list]
+    source: str = field(metadata={"doc": "the experiment file"})
+    base: dict[str, Any] = field(
+        metadata={"doc": "base: a training config (shipped name or path), read flat"}
+    )
+    timesteps: int = field(metadata={"doc": "timesteps: each trial's length, an integer >= 1"})
+    grid: dict[str, list] = field(
+        metadata={
+            "doc": "grid: dotted keys of the training config, each with a non-empty list of "
+            "distinct values (every combination a trial); `samples` (an integer >= 1) adds "
+            "the key `sample`: repeats of each cell with consecutive seeds"
+        }
+    )
 
     def as_dict(self) -> dict[str, Any]:
         """What identifies the experiment (OUT/experiment.yaml): its trials' settings."""
@@ -107,6 +102,9 @@ class Experiment:
                 set_dotted(config, key, value)
         config["n_timesteps"], config["torch_threads"] = self.timesteps, 1
         return config
+
+
+KEYS = {f.name for f in dataclasses.fields(Experiment)} - {"source"} | {"samples"}
 
 
 def set_dotted(config: dict, key: str, value: Any) -> None:
@@ -143,7 +141,7 @@ def load_experiment(source: str | Path) -> Experiment:
     unknown, missing = set(data) - KEYS, {"base", "timesteps", "grid"} - set(data)
     if unknown:
         raise ExperimentError(
-            f"{path}: unknown key(s) {', '.join(map(str, sorted(unknown)))} "
+            f"{path}: unknown key(s) {', '.join(map(str, sorted(unknown, key=str)))} "
             f"(known: {', '.join(sorted(KEYS))})"
         )
     if missing:
@@ -159,6 +157,13 @@ def load_experiment(source: str | Path) -> Experiment:
         if not isinstance(values, list) or not values:
             raise ExperimentError(
                 f"{path}: grid.{key} must be a non-empty list (got {shown(values)})"
+            )
+        names = [str(value) for value in values]
+        twice = next((name for name in names if names.count(name) > 1), None)
+        if twice is not None:  # one trial folder (and one row) per value
+            raise ExperimentError(
+                f"{path}: grid.{key} gives {twice} twice; each value is one trial "
+                f"(repeats of a cell: samples)"
             )
     grid = {str(k): list(v) for k, v in grid.items()}
     samples = data.get("samples", 1)
@@ -189,12 +194,42 @@ def _check_env_kwargs(env_kwargs: Mapping[str, Any]) -> None:
     gym.make("FrogSwim-v0", **env_kwargs).close()
 
 
-def trial_name(params: Mapping[str, Any]) -> str:
-    """A trial's folder name, from its grid values: `env_kwargs.reward=glide_velocity,seed=1`."""
-    return ",".join(f"{key}={value}" for key, value in sorted(params.items()))
+def optima_key(env_kwargs: Mapping[str, Any]) -> str:
+    """What the optima of a trial depend on, its reward and config: its env's arguments."""
+    text = json.dumps(env_kwargs, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _trial(params: dict, experiment: Experiment, trials_dir: str) -> None:
+def _optima(env_kwargs: dict) -> dict:
+    """The optima of one reward and config (in a Ray worker, on one CPU)."""
+    import numba
+
+    from .evaluate import reward_optima
+
+    numba.set_num_threads(1)
+    return reward_optima(env_kwargs)
+
+
+def shared_optima(experiment: Experiment, out: Path) -> dict[str, dict]:
+    """The optima of each distinct reward and config of the grid, computed once (as Ray
+    tasks, in parallel) and kept in OUT/optima.json for the reruns."""
+    import ray
+
+    path = out / OPTIMA
+    known = json.loads(path.read_text()) if path.exists() else {}
+    wanted = {}
+    for params in experiment.cells():
+        env_kwargs = experiment.trial_config(params).get("env_kwargs", {})
+        wanted.setdefault(optima_key(env_kwargs), env_kwargs)
+    missing = {key: kwargs for key, kwargs in wanted.items() if key not in known}
+    task = ray.remote(num_cpus=1)(_optima)
+    found = ray.get([task.remote(kwargs) for kwargs in missing.values()])
+    known.update(zip(missing, found, strict=True))
+    write_json(path, known)
+    return known
+
+
+def _trial(params: dict, experiment: Experiment, trials_dir: str, optima: dict) -> None:
     """One Tune trial: train, evaluate, report (in a Ray worker, on one CPU)."""
     import numba
     from ray import tune
@@ -218,16 +253,13 @@ def _trial(params: dict, experiment: Experiment, trials_dir: str) -> None:
 
     numba.set_num_threads(1)  # the grid search of the evaluation: one CPU per trial
     run_dir = Path(trials_dir) / trial_name(params)
+    config = experiment.trial_config(params)
     start = time.perf_counter()
     model = train(
-        config_file(experiment.trial_config(params)),
-        run_dir,
-        resume=True,
-        progress=False,
-        callback=ReportToTune(),
+        config_file(config), run_dir, resume=True, progress=False, callback=ReportToTune()
     )
     seconds = time.perf_counter() - start
-    result = evaluate(run_dir)
+    result = evaluate(run_dir, optima=optima[optima_key(config.get("env_kwargs", {}))])
     learned, optimum = result["learned"], result["optimum"]
     tune.report(
         {
@@ -249,7 +281,11 @@ def _trial(params: dict, experiment: Experiment, trials_dir: str) -> None:
 
 
 def run_experiment(
-    source: str | Path, out_dir: str | Path, address: str | None = None, num_cpus: int | None = None
+    source: str | Path,
+    out_dir: str | Path,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    dashboard: bool = False,
 ) -> dict[str, Any]:
     """Run (or resume) the experiment `source` into `out_dir`; returns the rows of
     results.csv and the counts of trials and finished trials."""
@@ -258,9 +294,9 @@ def run_experiment(
 
     experiment = load_experiment(source)
     address = address or os.environ.get("RAY_ADDRESS")
-    if address and num_cpus is not None:
+    if address and (num_cpus is not None or dashboard):
         raise ExperimentError(
-            f"--num-cpus sets the CPUs of a local Ray; a cluster ({address}) has its own"
+            f"--num-cpus and --dashboard set up a local Ray; a cluster ({address}) has its own"
         )
     if num_cpus is not None and num_cpus < 1:
         raise ExperimentError(f"--num-cpus must be >= 1 (got {num_cpus})")
@@ -269,6 +305,8 @@ def run_experiment(
     out = Path(out_dir).resolve()
     if out.exists() and not out.is_dir():
         raise ExperimentError(f"--out {out} is a file; give a directory")
+    if (out / MANIFEST).exists() or (out / "config.yaml").exists():
+        raise ExperimentError(f"{out} holds a training run; give another --out")
     held = _held_experiment(out)
     if held is not None and held != experiment.as_dict():
         differ = next(k for k in held if held[k] != experiment.as_dict().get(k))
@@ -282,13 +320,18 @@ def run_experiment(
     ray.init(
         address=address or "local",
         num_cpus=num_cpus,
-        include_dashboard=False,
+        include_dashboard=dashboard,
+        **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
         ignore_reinit_error=True,
         log_to_driver=False,
     )
+    watchdog = None if address else _watch_session()
     try:
+        optima = shared_optima(experiment, out)
         trainable = tune.with_resources(
-            tune.with_parameters(_trial, experiment=experiment, trials_dir=str(trials_dir)),
+            tune.with_parameters(
+                _trial, experiment=experiment, trials_dir=str(trials_dir), optima=optima
+            ),
             {"cpu": 1},
         )
         state = out / "tune"
@@ -313,13 +356,60 @@ def run_experiment(
         grid = tuner.fit()
     finally:
         ray.shutdown()
+        if watchdog is not None:
+            watchdog.kill()
+            watchdog.wait()
 
-    rows = [_result_row(experiment, result) for result in grid]
+    rows = [result_row(experiment, result) for result in grid]
     rows.sort(key=lambda row: trial_name({k: row[k] for k in experiment.grid}))
     write_results_csv(out / "results.csv", experiment, rows)
     write_summary(out, experiment, rows)
     finished = sum(row["status"] == "finished" for row in rows)
     return {"trials": len(rows), "finished": finished, "rows": rows}
+
+
+# Run by the watchdog: while the command (its parent) runs, note its descendants (Ray's
+# daemons, agents and workers) and their Ray session; once it ends, however it ends, end them
+# and every other process of that session (the agents and workers would live on).
+WATCHDOG = r"""
+import re, signal, sys, time
+import psutil
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+parent = psutil.Process(int(sys.argv[1]))
+seen, sessions = {}, set()
+while parent.is_running() and parent.status() != psutil.STATUS_ZOMBIE:
+    try:
+        for p in parent.children(recursive=True):
+            seen[p.pid] = p
+            sessions.update(re.findall(r"session_[0-9_-]+", " ".join(p.cmdline())))
+    except psutil.Error:
+        pass
+    time.sleep(0.3)
+for _ in range(3):
+    found = list(seen.values())
+    for p in psutil.process_iter():
+        try:
+            if any(s in " ".join(p.cmdline()) for s in sessions):
+                found.append(p)
+        except psutil.Error:
+            pass
+    for p in found:
+        try:
+            if p.is_running():
+                p.kill()
+        except psutil.Error:
+            pass
+    time.sleep(0.5)
+"""
+
+
+def _watch_session() -> subprocess.Popen:
+    """A watchdog process that ends this command's Ray processes once the command ends."""
+    return subprocess.Popen(
+        [sys.executable, "-c", WATCHDOG, str(os.getpid())],
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,  # a Ctrl-C or a kill of the command's group leaves it be
+    )
 
 
 def _check_reachable(address: str) -> None:
@@ -345,112 +435,3 @@ def _held_experiment(out: Path) -> dict | None:
     """The experiment an earlier run wrote into `out` (to be resumed), or None."""
     path = out / "experiment.yaml"
     return read_yaml(path, "experiment record") if path.exists() else None
-
-
-def _result_row(experiment: Experiment, result) -> dict[str, Any]:
-    row = {key: result.config[key] for key in experiment.grid}
-    metrics = result.metrics or {}
-    if result.error is not None:
-        lines = str(result.error).strip().splitlines()
-        return {**row, "status": "failed", "error": lines[-1] if lines else "error"}
-    if "ratio" not in metrics:
-        return {**row, "status": "unfinished", "error": ""}
-    return {
-        **row,
-        "status": "finished",
-        "error": "",
-        **{k: metrics[k] for k in RESULT_COLUMNS if k in metrics},
-    }
-
-
-def write_results_csv(path: Path, experiment: Experiment, rows: list[dict]) -> None:
-    columns = [*experiment.grid, *RESULT_COLUMNS]
-    text = io.StringIO()
-    writer = csv.DictWriter(text, columns, restval="", lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    write_text(path, text.getvalue().rstrip("\n"))
-
-
-def summary_cells(experiment: Experiment, rows: list[dict]) -> list[dict[str, Any]]:
-    """The finished trials grouped by every grid key but the seed (and the sample): per
-    cell, its values, the number of seeds and the mean and s.d. of `SUMMARY_COLUMNS`."""
-    keys = [k for k in experiment.grid if k not in (SEED, SAMPLE)]
-    groups: dict[tuple, list[dict]] = {}
-    for row in rows:
-        if row["status"] == "finished":
-            groups.setdefault(tuple(row[k] for k in keys), []).append(row)
-    cells = []
-    for values, members in groups.items():
-        cell = {**dict(zip(keys, values, strict=True)), "n": len(members)}
-        for column in SUMMARY_COLUMNS:
-            data = [float(m[column]) for m in members]
-            mean = sum(data) / len(data)
-            sd = (
-                math.sqrt(sum((x - mean) ** 2 for x in data) / (len(data) - 1))
-                if len(data) > 1
-                else math.nan
-            )
-            cell[column] = (mean, sd)
-        cells.append(cell)
-    return cells
-
-
-def write_summary(out: Path, experiment: Experiment, rows: list[dict]) -> None:
-    """summary.md (the table of `summary_cells`, and the failed trials) and summary.png."""
-    cells = summary_cells(experiment, rows)
-    keys = [k for k in experiment.grid if k not in (SEED, SAMPLE)]
-    failed = [row for row in rows if row["status"] == "failed"]
-    finished = sum(row["status"] == "finished" for row in rows)
-    lines = [
-        f"# Experiment `{experiment.source}`",
-        "",
-        f"Produced by `frogswim experiment --config {experiment.source}`: {len(rows)} "
-        f"trials of {experiment.timesteps} timesteps, {finished} finished. "
-        "Mean +- s.d. over seeds; `ratio` is the learned stroke's return over the best "
-        "constant stroke's (`frogswim evaluate`). One row a trial: `results.csv`.",
-        "",
-        "| " + " | ".join([*keys, "seeds", *SUMMARY_COLUMNS]) + " |",
-        "| " + " | ".join(["---"] * (len(keys) + 1 + len(SUMMARY_COLUMNS))) + " |",
-    ]
-    for cell in cells:
-        stats = [
-            f"{m:.4g} +- {s:.2g}" if math.isfinite(s) else f"{m:.4g}"
-            for m, s in (cell[c] for c in SUMMARY_COLUMNS)
-        ]
-        lines.append(
-            "| " + " | ".join([*(str(cell[k]) for k in keys), str(cell["n"]), *stats]) + " |"
-        )
-    if failed:
-        lines += ["", "Failed trials:", ""]
-        lines += [
-            f"- `{trial_name({k: row[k] for k in experiment.grid})}`: {row['error']}"
-            for row in failed
-        ]
-    if cells:
-        lines += ["", "![ratio to the grid optimum](summary.png)"]
-        _summary_figure(cells, keys, out / "summary.png")
-    write_text(out / "summary.md", "\n".join(lines))
-
-
-def _summary_figure(cells: list[dict], keys: list[str], path: Path) -> None:
-    """The ratio to the grid optimum of every cell, mean +- s.d. over seeds."""
-    from matplotlib.figure import Figure
-
-    labels = [
-        "\n".join(f"{k.rsplit('.', 1)[-1]}={cell[k]}" for k in keys) or "all" for cell in cells
-    ]
-    means = [cell["ratio"][0] for cell in cells]
-    errors = [0.0 if math.isnan(cell["ratio"][1]) else cell["ratio"][1] for cell in cells]
-    fig = Figure(figsize=(max(4.0, 1.2 * len(cells)), 3.5), dpi=120)
-    ax = fig.add_subplot()
-    ax.bar(range(len(cells)), means, yerr=errors, capsize=4, color="tab:blue")
-    ax.axhline(1.0, color="black", lw=0.8, ls="--")
-    ax.set_xticks(range(len(cells)), labels, fontsize=7)
-    ax.set_ylabel("return / grid optimum")
-    ax.set_title(
-        "Learned stroke against the best constant stroke (mean +- s.d. over seeds)", fontsize=8
-    )
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp)

@@ -301,7 +301,13 @@ def cmd_warmup(args) -> None:
 def cmd_experiment(args) -> None:
     from frog_env.agents.experiment import run_experiment
 
-    summary = run_experiment(args.config, args.out, address=args.address, num_cpus=args.num_cpus)
+    summary = run_experiment(
+        args.config,
+        args.out,
+        address=args.address,
+        num_cpus=args.num_cpus,
+        dashboard=args.dashboard,
+    )
     print(
         f"{summary['finished']} of {summary['trials']} trials finished; "
         f"wrote {Path(args.out) / 'results.csv'} and summary.md"

@@ -183,6 +183,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--address", help="Ray cluster to join (default: $RAY_ADDRESS, else a local Ray)"
     )
     p.add_argument("--num-cpus", type=_at_least(1), help="CPUs of the local Ray (default: all)")
+    p.add_argument(
+        "--dashboard", action="store_true", help="start the local Ray's dashboard, on 127.0.0.1"
+    )
     p.set_defaults(func=commands.cmd_experiment, extras=("agents", "experiments"))
     return parser
 
