@@ -13,6 +13,7 @@ file is written through `frog_env.io`, so an interrupted command leaves no trunc
 from __future__ import annotations
 
 import importlib.util
+import os
 import signal
 import sys
 import threading
@@ -86,9 +87,52 @@ def _signal_behind(exc: BaseException | None) -> BaseException | None:
     return None
 
 
+def _stop_at_once(signum, frame):
+    """After the command's work (its files written, its output printed): the one line and
+    the exit code, at once, whatever the interpreter is doing on its way out."""
+    sys.stdout.flush()
+    os.write(
+        2, b"frogswim: interrupted\n" if signum == signal.SIGINT else b"frogswim: terminated\n"
+    )
+    os._exit(128 + signum)
+
+
+def _handle(signum: int, handler) -> None:
+    """Set `handler` for `signum`, unless the caller has it ignored (nohup, `cmd &`)."""
+    if signal.getsignal(signum) is not signal.SIG_IGN:
+        signal.signal(signum, handler)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The command of `argv` (default: the process's arguments, as the `frogswim` program,
+    which then answers a signal with one line at any moment, its exit included)."""
     in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
+    program = argv is None and in_main_thread
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    if in_main_thread:  # during the work, a signal unwinds it: temporaries are removed
+        _handle(signal.SIGINT, signal.default_int_handler)
+        _handle(signal.SIGTERM, _terminate)
+    try:
+        code = _run(argv)
+    except (KeyboardInterrupt, Terminated) as exc:  # also one arriving as _run returns
+        code = _stopped(exc)
+    finally:
+        if program:
+            _handle(signal.SIGINT, _stop_at_once)
+            _handle(signal.SIGTERM, _stop_at_once)
+        elif in_main_thread:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+    if program and code in (EXIT_INTERRUPTED, EXIT_TERMINATED):
+        # Stopped by a signal: its line is out, every file is whole; leave without the
+        # interpreter's teardown, where threads of libraries (Ray) may abort.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
         extra = missing_extra(getattr(args, "extras", ()))
@@ -110,9 +154,8 @@ def main(argv: list[str] | None = None) -> int:
         return _stopped(signal_exc)
     except (UsageError, ConfigError, ValueError) as exc:
         return _error(str(exc))
+    except MemoryError as exc:
+        return _error(f"out of memory{f' ({exc})' if str(exc) else ''}")
     except OSError as exc:
         return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
     return 0
