@@ -37,22 +37,30 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
     it) and starts with a dot, so that a glob for the target's pattern does not see it.
     """
     target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent
-    )
-    os.close(fd)
-    tmp = Path(name)
-    # mkstemp's file is private (0600); the target gets the mode a plain open() would give.
-    mode = target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~_UMASK
+    tmp = None
     try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(
+            prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent
+        )
+        os.close(fd)
+        tmp = Path(name)
+        # mkstemp's file is private (0600); the target gets the mode a plain open() would give.
+        mode = target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~_UMASK
         yield tmp
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.chmod(tmp, mode)
         os.replace(tmp, target)
+    except OSError as exc:
+        # The error is the target's: name it, not the hidden temporary (nor nothing, as a
+        # full disk's or a file-size limit's errors do).
+        if exc.errno is not None and (exc.filename is None or Path(exc.filename) == tmp):
+            raise OSError(exc.errno, exc.strerror or str(exc), str(target)) from None
+        raise
     finally:
-        tmp.unlink(missing_ok=True)
+        if tmp is not None:
+            tmp.unlink(missing_ok=True)
 
 
 def write_text(target: str | Path, text: str) -> None:

@@ -162,3 +162,69 @@ def test_stroke_json_is_strict_json_or_a_one_line_error(capsys):
             json.loads(captured.out, parse_constant=strict)
         else:
             assert code == 2 and captured.err.count("\n") == 1 and not captured.out
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["biology", "--out", "{bad}"],
+        ["calibrate", "--out", "{bad}/fits.json"],
+        ["sensitivity", "--stroke", "half_both", "--out", "{bad}"],
+        ["sweep", "--n", "5", "--out", "{bad}"],
+    ],
+    ids=lambda argv: argv[0],
+)
+def test_an_unwritable_out_is_refused_before_any_work(tmp_path, capsys, monkeypatch, argv):
+    """--out under a file: refused at once (the work is stubbed to fail if it starts)."""
+    from frog_env.research import biology, calibration, sensitivity, sweeps
+
+    for module, name in (
+        (biology, "write_report"),
+        (calibration, "calibrate"),
+        (sensitivity, "sensitivity_table"),
+        (sweeps, "sweep"),
+    ):
+        monkeypatch.setattr(module, name, lambda *a, **k: pytest.fail("worked before refusing"))
+    (tmp_path / "a_file").write_text("")
+    bad = str(tmp_path / "a_file" / "out")
+    assert main([a.replace("{bad}", bad) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("frogswim: error: ") and err.count("\n") == 1
+    assert f"{tmp_path / 'a_file'} is a file, not a folder" in err
+
+
+def test_a_full_disk_names_the_file_not_its_temporary(tmp_path, capsys, monkeypatch):
+    """ENOSPC comes without a file name (a full disk, faked by the flush failing)."""
+    import errno
+    import os
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    series = tmp_path / "s.csv"
+    assert main(["stroke", "--trans", "0.5", "--rot", "30", "--series", str(series)]) == 2
+    assert capsys.readouterr().err == f"frogswim: error: {series}: No space left on device\n"
+    assert list(tmp_path.iterdir()) == []  # no temporary left behind
+
+
+@pytest.mark.slow
+def test_a_file_size_limit_names_the_file_and_leaves_none_half_written(tmp_path):
+    """EFBIG ([Errno 27]) under a file-size limit in a child (RLIMIT_FSIZE): one line naming
+    the target, never its hidden temporary; no truncated file."""
+    import resource
+
+    def limited():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (2000, 2000))
+
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [*FROGSWIM, "sweep", "--n", "9", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=limited,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr == f"frogswim: error: {out / 'sweep.csv'}: File too large\n"
+    assert list(out.iterdir()) == []

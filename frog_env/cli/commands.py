@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import os
 import textwrap
 from pathlib import Path
 
@@ -68,14 +69,29 @@ def _table(summary: dict) -> str:
     return "\n".join(f"{k:<{width}}  {summary[k]:>12.6g}  {u:<6} {d}" for k, u, d in rows)
 
 
+def _writable(path: Path, option: str) -> None:
+    """Refuse at once, before any work, an output path that cannot be written: the nearest
+    folder of it that exists must be a writable folder."""
+    existing = next(p for p in (path, *path.parents) if p.exists() or p == Path(p.anchor))
+    if not existing.is_dir():
+        raise UsageError(f"{option} {path}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {path}: {existing} is not writable")
+
+
 def _output_file(path: str | None, option: str = "--out") -> None:
     if path is not None and Path(path).is_dir():
         raise UsageError(f"{option} {path} is a directory; give a file name")
+    if path is not None:
+        _writable(Path(path).absolute().parent, option)
 
 
-def _output_folder(path: str) -> None:
+def _output_folder(path: str | None) -> None:
+    if path is None:
+        return
     if Path(path).exists() and not Path(path).is_dir():
         raise UsageError(f"--out {path} is a file; give a directory")
+    _writable(Path(path).absolute(), "--out")
 
 
 def cmd_stroke(args) -> None:
@@ -213,6 +229,7 @@ def cmd_evaluate(args) -> None:
 def cmd_sensitivity(args) -> None:
     from ..research import sensitivity
 
+    _output_folder(args.out)
     strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
     if args.draws == 1 or args.draws < 0:
         raise UsageError(f"--draws must be 0 (no C_D check) or >= 2 (got {args.draws})")
