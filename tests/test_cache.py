@@ -168,3 +168,88 @@ def test_a_fresh_install_steps_the_env_without_compiling(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["False", "0", "0"]
     assert not any(p.suffix in (".nbi", ".nbc") for p in cache.rglob("*"))
+
+
+def test_the_numba_internals_the_cache_uses_are_there():
+    """frog_env.compile.cache keys numba's cache by all compiled sources through these
+    internals (numba has no public way to); numba is pinned below its next minor release,
+    and this test names each, so that an upgrade that moves one fails here, loudly."""
+    import inspect
+
+    import numba
+    from numba.core import caching, compiler_lock
+    from numba.misc import appdirs
+
+    for name in ("_SourceFileBackedLocatorMixin", "_CacheLocator", "CompileResultCacheImpl"):
+        assert isinstance(getattr(caching, name), type), name
+    assert {"get_cache_path", "get_source_stamp", "from_function"} <= set(
+        dir(caching._CacheLocator)
+    )
+    assert caching.CompileResultCacheImpl._locator_classes  # replaced by ours
+    for method in ("load_overload", "save_overload", "disable"):
+        assert callable(getattr(caching.FunctionCache, method)), method
+    assert list(inspect.signature(caching.FunctionCache.__init__).parameters) == ["self", "py_func"]
+    assert "_index_path" in inspect.getsource(caching.IndexDataCacheFile.__init__)
+    assert "self._cache_file = IndexDataCacheFile" in inspect.getsource(caching.Cache.__init__)
+    dispatcher = numba.njit(lambda x: x)
+    assert dispatcher._cache is not None and callable(dispatcher.compile)  # what we replace
+    assert hasattr(compiler_lock.global_compiler_lock, "__enter__")
+    assert callable(appdirs.AppDirs)
+    pyproject = (Path(frog_env.__file__).parents[1] / "pyproject.toml").read_text()
+    major, minor = map(int, numba.__version__.split(".")[:2])
+    assert f'"numba>=0.59,<{major}.{minor + 1}"' in pyproject
+
+
+@pytest.mark.slow
+def test_an_empty_xdg_cache_home_is_not_the_current_folder(tmp_path):
+    code = "from frog_env.compile.cache import cache_dir; print(cache_dir())"
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    for xdg, root in (("", Path.home() / ".cache"), ("relative", Path.home() / ".cache")):
+        out = _python(code, env={**env, "XDG_CACHE_HOME": xdg}, cwd=tmp_path)
+        assert out.returncode == 0, out.stderr
+        assert Path(out.stdout.strip()).parent == root / "numba"
+    out = _python(code, env={**env, "XDG_CACHE_HOME": str(tmp_path / "xdg")}, cwd=tmp_path)
+    assert Path(out.stdout.strip()).parent == tmp_path / "xdg" / "numba"
+
+
+@pytest.mark.slow
+def test_a_damaged_cache_is_compiled_again_and_replaced_with_one_warning(tmp_path):
+    """Truncated or junk cache files (index and data): the next process compiles, warns once
+    and writes the cache anew; the one after loads it."""
+    _package_copy(tmp_path, probe=True)
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    first = _python(CALL_PROBE, env=env, cwd=tmp_path)
+    assert first.returncode == 0 and first.stdout.split() == ["1", "0"], first.stderr
+    files = [p for p in (tmp_path / "cache").rglob("*") if p.suffix in (".nbi", ".nbc")]
+    assert {p.suffix for p in files} == {".nbi", ".nbc"}
+    for damage in (lambda b: b[: len(b) // 2], lambda b: b"junk" * 10):
+        for path in files:
+            path.write_bytes(damage(path.read_bytes()))
+        again = _python(CALL_PROBE, env=env, cwd=tmp_path)
+        assert again.returncode == 0, again.stderr
+        assert again.stdout.split() == ["1", "0"]  # compiled, its result right
+        assert again.stderr.count("is damaged") == 1 and "Traceback" not in again.stderr
+        loaded = _python(CALL_PROBE, env=env, cwd=tmp_path)
+        assert loaded.stdout.split() == ["0", "1"] and loaded.stderr == ""
+
+
+@pytest.mark.slow
+def test_a_full_cache_disk_compiles_in_memory_with_one_warning(tmp_path):
+    """The cache folder exists but no file can grow (a full disk, injected as a file-size
+    limit of 0 in the child): the process compiles in memory and warns once."""
+    import resource
+
+    _package_copy(tmp_path, probe=True)
+    code = CALL_PROBE.replace(
+        "assert", "import frog_env.model; frog_env.load_model().simulate([0.5] * 64, 20.0); assert"
+    )
+    out = _python(
+        code,
+        env={"NUMBA_CACHE_DIR": str(tmp_path / "cache")},
+        cwd=tmp_path,
+        preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (0, 0)),
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stderr.count("cannot write the numba cache folder") == 1, out.stderr
+    assert "Traceback" not in out.stderr
+    assert not any(p.stat().st_size for p in (tmp_path / "cache").rglob("*") if p.is_file())
