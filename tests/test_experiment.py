@@ -203,25 +203,20 @@ def test_trials_sharing_a_reward_and_config_share_their_optima():
     assert len(keys) == len(morphology.grid["env_kwargs.config.foot.length"])
 
 
-@pytest.mark.slow
-def test_a_killed_experiment_leaves_no_process_behind(tmp_path):
-    """SIGKILL of `frogswim experiment` mid-trial: every process it started (Ray's daemons,
-    agents and trial workers) is gone soon after; the same command then resumes."""
+def _started_then_stopped(command, out, sig):
+    """Run `command` until a trial has written a checkpoint, then send `sig`: its exit
+    code, its stderr, and the processes it had started that are still alive 60 s later."""
     import os
-    import signal
     import subprocess
-    import sys
     import time
 
     import psutil
 
-    spec = _write(tmp_path / "tiny.yaml", {**TINY, "timesteps": 4096})
-    out = tmp_path / "out"
-    command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
     proc = subprocess.Popen(
-        [*command, "--out", str(out), "--num-cpus", "2"],
+        command,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
         start_new_session=True,
     )
     started, descendants = time.time(), {}
@@ -230,9 +225,28 @@ def test_a_killed_experiment_leaves_no_process_behind(tmp_path):
             descendants[p.pid] = p
         time.sleep(0.2)
     assert list(out.glob("trials/*/checkpoints/*.zip")), "no trial started"
-    workers = [p for p in descendants.values() if p.is_running()]
-    assert len(workers) >= 3  # Ray's daemons and the trials' workers
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    gone, alive = psutil.wait_procs(workers, timeout=60)
-    assert not alive, [p.name() for p in alive]
+    assert len(descendants) >= 3  # Ray's daemons and the trials' workers
+    os.kill(proc.pid, sig)
+    _, err = proc.communicate(timeout=120)
+    _, alive = psutil.wait_procs([p for p in descendants.values() if p.is_running()], 60)
+    return proc.returncode, err, [p.name() for p in alive]
+
+
+@pytest.mark.slow
+def test_a_stopped_experiment_leaves_no_process_behind_and_resumes(tmp_path):
+    """SIGTERM of `frogswim experiment` mid-trial is one line and 143, SIGKILL is SIGKILL;
+    after either, no process it started (Ray's daemons, agents, trial workers) lives on, and
+    the same command then resumes the experiment to its end."""
+    import signal
+    import sys
+
+    spec = _write(tmp_path / "tiny.yaml", {**TINY, "timesteps": 4096})
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
+    command += ["--out", str(out), "--num-cpus", "2"]
+    code, err, alive = _started_then_stopped(command, out, signal.SIGTERM)
+    assert (code, err, alive) == (143, "frogswim: terminated\n", [])
+    code, err, alive = _started_then_stopped(command, out, signal.SIGKILL)
+    assert (code, alive) == (-signal.SIGKILL, [])
+    assert main(command[3:]) == 0
+    assert {row["status"] for row in _rows(out).values()} == {"finished"}

@@ -372,16 +372,23 @@ def run_experiment(
 # daemons, agents and workers) and their Ray session; once it ends, however it ends, end them
 # and every other process of that session (the agents and workers would live on).
 WATCHDOG = r"""
-import re, signal, sys, time
+import os, re, signal, sys, time
 import psutil
 signal.signal(signal.SIGINT, signal.SIG_IGN)
 parent = psutil.Process(int(sys.argv[1]))
 seen, sessions = {}, set()
-while parent.is_running() and parent.status() != psutil.STATUS_ZOMBIE:
+while True:
     try:
+        if parent.status() == psutil.STATUS_ZOMBIE:
+            break
         for p in parent.children(recursive=True):
+            if p.pid == os.getpid():
+                continue
             seen[p.pid] = p
             sessions.update(re.findall(r"session_[0-9_-]+", " ".join(p.cmdline())))
+    except psutil.NoSuchProcess:
+        if not parent.is_running():
+            break
     except psutil.Error:
         pass
     time.sleep(0.3)
@@ -389,7 +396,7 @@ for _ in range(3):
     found = list(seen.values())
     for p in psutil.process_iter():
         try:
-            if any(s in " ".join(p.cmdline()) for s in sessions):
+            if p.pid != os.getpid() and any(s in " ".join(p.cmdline()) for s in sessions):
                 found.append(p)
         except psutil.Error:
             pass
