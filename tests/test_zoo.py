@@ -30,6 +30,21 @@ def _zoo(module, *args, cwd):
     return proc.stdout
 
 
+def _documented_shim() -> str:
+    """The record_video shim as docs/runs.md gives it."""
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "runs.md").read_text()
+    shim = docs.split("**Videos.**", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    assert "import frog_env" in shim and "rl_zoo3.record_video" in shim
+    return shim
+
+
+def test_the_documented_optimize_command_is_the_one_tested():
+    """docs/runs.md's -optimize command keeps one env, as the test below runs it."""
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "runs.md").read_text()
+    command = docs.split("**Hyperparameter search", 1)[1].split("**Videos.**", 1)[0]
+    assert "--hyperparams n_envs:1" in command and "-optimize" in command
+
+
 @pytest.mark.parametrize("name", [n for n in shipped_configs() if n.startswith("ppo_")])
 def test_rl_zoo_builds_each_shipped_config(name, tmp_path, monkeypatch):
     """RL Zoo's own reading of the file: the env, PPO with every key, and the values ours."""
@@ -80,6 +95,18 @@ def test_rl_zoo_train_then_enjoy(tmp_path):
     reward = env.step(model.predict(obs, deterministic=True)[0])[1]
     out = _zoo("enjoy", "-f", "logs", "--exp-id", "1", "--no-render", "-n", "5", cwd=tmp_path)
     assert out.count(f"Episode Reward: {reward:.2f}") == 5
+    # record_video through the shim of docs/runs.md (it has no --gym-packages).
+    (tmp_path / "record_video.py").write_text(_documented_shim())
+    proc = subprocess.run(
+        [sys.executable, "record_video.py", *ZOO[:4], "-f", "logs", "--exp-id", "1", "-n", "4"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    videos = list((run / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
 
 
 @pytest.mark.slow
