@@ -176,6 +176,20 @@ def test_summary_is_mean_and_sd_over_seeds_of_each_other_cell():
     assert cells["b"]["ratio"] == pytest.approx((0.3, statistics.stdev([0.2, 0.4])))
 
 
+def test_ray_failing_to_start_is_one_line(tmp_path, capsys, monkeypatch):
+    """What Ray raises when it cannot start (under an address-space cap, say), injected."""
+    import ray
+
+    def no_memory(**kwargs):
+        raise RuntimeError("Failed to start the raylet.\n...\nstd::bad_alloc")
+
+    monkeypatch.setattr(ray, "init", no_memory)
+    spec = _write(tmp_path / "tiny.yaml", TINY)
+    assert main(["experiment", "--config", str(spec), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Ray did not start ('std::bad_alloc')" in err
+
+
 def test_a_training_run_folder_is_refused(tmp_path, capsys):
     spec = _write(tmp_path / "tiny.yaml", TINY)
     out = tmp_path / "out"

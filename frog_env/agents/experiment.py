@@ -317,14 +317,21 @@ def run_experiment(
     trials_dir = out / "trials"
 
     # "local": a new Ray of our own, even where another runs (ray.init would join it).
-    ray.init(
-        address=address or "local",
-        num_cpus=num_cpus,
-        include_dashboard=dashboard,
-        **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
-        ignore_reinit_error=True,
-        log_to_driver=False,
-    )
+    try:
+        ray.init(
+            address=address or "local",
+            num_cpus=num_cpus,
+            include_dashboard=dashboard,
+            **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
+            ignore_reinit_error=True,
+            log_to_driver=False,
+        )
+    except (MemoryError, RuntimeError, ConnectionError, OSError) as exc:
+        lines = str(exc).strip().splitlines() or [type(exc).__name__]
+        raise ExperimentError(
+            f"Ray did not start ({shown(lines[-1])}); it needs several GB of address space "
+            "(ulimit -v) and memory"
+        ) from None
     watchdog = None if address else _watch_session()
     try:
         optima = shared_optima(experiment, out)
