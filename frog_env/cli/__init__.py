@@ -156,6 +156,10 @@ def _run(argv: list[str] | None) -> int:
         return _error(str(exc))
     except MemoryError as exc:
         return _error(f"out of memory{f' ({exc})' if str(exc) else ''}")
+    except SystemError as exc:  # numba's parallel kernel: a MemoryError inside its threads
+        if not isinstance(exc.__cause__ or exc.__context__, MemoryError):
+            raise
+        return _error(f"out of memory in a compiled kernel ({exc.__cause__ or exc.__context__})")
     except OSError as exc:
         return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
     return 0
