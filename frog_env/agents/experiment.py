@@ -33,8 +33,6 @@ import itertools
 import json
 import math
 import os
-import subprocess
-import sys
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -53,6 +51,7 @@ from .experiment_results import (
     write_results_csv,
     write_summary,
 )
+from .ray_session import check_reachable, ray_session
 from .run_config import config_file, load_run_config
 from .run_folder import MANIFEST
 
@@ -289,7 +288,6 @@ def run_experiment(
 ) -> dict[str, Any]:
     """Run (or resume) the experiment `source` into `out_dir`; returns the rows of
     results.csv and the counts of trials and finished trials."""
-    import ray
     from ray import tune
 
     experiment = load_experiment(source)
@@ -301,7 +299,7 @@ def run_experiment(
     if num_cpus is not None and num_cpus < 1:
         raise ExperimentError(f"--num-cpus must be >= 1 (got {num_cpus})")
     if address:
-        _check_reachable(address)
+        check_reachable(address)
     out = Path(out_dir).resolve()
     if out.exists() and not out.is_dir():
         raise ExperimentError(f"--out {out} is a file; give a directory")
@@ -316,24 +314,7 @@ def run_experiment(
     write_yaml(out / "experiment.yaml", experiment.as_dict())
     trials_dir = out / "trials"
 
-    # "local": a new Ray of our own, even where another runs (ray.init would join it).
-    try:
-        ray.init(
-            address=address or "local",
-            num_cpus=num_cpus,
-            include_dashboard=dashboard,
-            **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
-            ignore_reinit_error=True,
-            log_to_driver=False,
-        )
-    except (MemoryError, RuntimeError, ConnectionError, OSError) as exc:
-        lines = str(exc).strip().splitlines() or [type(exc).__name__]
-        raise ExperimentError(
-            f"Ray did not start ({shown(lines[-1])}); it needs several GB of address space "
-            "(ulimit -v) and memory"
-        ) from None
-    watchdog = None if address else _watch_session()
-    try:
+    with ray_session(address, num_cpus, dashboard):
         optima = shared_optima(experiment, out)
         trainable = tune.with_resources(
             tune.with_parameters(
@@ -361,11 +342,6 @@ def run_experiment(
                 ),
             )
         grid = tuner.fit()
-    finally:
-        ray.shutdown()
-        if watchdog is not None:
-            watchdog.kill()
-            watchdog.wait()
 
     rows = [result_row(experiment, result) for result in grid]
     rows.sort(key=lambda row: trial_name({k: row[k] for k in experiment.grid}))
@@ -373,76 +349,6 @@ def run_experiment(
     write_summary(out, experiment, rows)
     finished = sum(row["status"] == "finished" for row in rows)
     return {"trials": len(rows), "finished": finished, "rows": rows}
-
-
-# Run by the watchdog: while the command (its parent) runs, note its descendants (Ray's
-# daemons, agents and workers) and their Ray session; once it ends, however it ends, end them
-# and every other process of that session (the agents and workers would live on).
-WATCHDOG = r"""
-import os, re, signal, sys, time
-import psutil
-signal.signal(signal.SIGINT, signal.SIG_IGN)
-parent = psutil.Process(int(sys.argv[1]))
-seen, sessions = {}, set()
-while True:
-    try:
-        if parent.status() == psutil.STATUS_ZOMBIE:
-            break
-        for p in parent.children(recursive=True):
-            if p.pid == os.getpid():
-                continue
-            seen[p.pid] = p
-            sessions.update(re.findall(r"session_[0-9_-]+", " ".join(p.cmdline())))
-    except psutil.NoSuchProcess:
-        if not parent.is_running():
-            break
-    except psutil.Error:
-        pass
-    time.sleep(0.3)
-for _ in range(3):
-    found = list(seen.values())
-    for p in psutil.process_iter():
-        try:
-            if p.pid != os.getpid() and any(s in " ".join(p.cmdline()) for s in sessions):
-                found.append(p)
-        except psutil.Error:
-            pass
-    for p in found:
-        try:
-            if p.is_running():
-                p.kill()
-        except psutil.Error:
-            pass
-    time.sleep(0.5)
-"""
-
-
-def _watch_session() -> subprocess.Popen:
-    """A watchdog process that ends this command's Ray processes once the command ends."""
-    return subprocess.Popen(
-        [sys.executable, "-c", WATCHDOG, str(os.getpid())],
-        stdin=subprocess.DEVNULL,
-        start_new_session=True,  # a Ctrl-C or a kill of the command's group leaves it be
-    )
-
-
-def _check_reachable(address: str) -> None:
-    """A one-line error if nothing listens at a Ray address HOST:PORT (Ray itself retries
-    for minutes); `auto` and `ray://` addresses are left to Ray."""
-    import socket
-
-    if address == "auto" or "://" in address:
-        return
-    host, _, port = address.rpartition(":")
-    try:
-        socket.create_connection((host, int(port)), timeout=10).close()
-    except ValueError:
-        raise ExperimentError(f"--address must be HOST:PORT (got {address!r})") from None
-    except OSError as exc:
-        raise ExperimentError(
-            f"cannot reach a Ray cluster at {address} "
-            f"({exc.strerror or exc}); start one with `ray start --head`"
-        ) from None
 
 
 def _held_experiment(out: Path) -> dict | None:

@@ -79,7 +79,7 @@ def _stopped(exc: BaseException) -> int:
 def _signal_behind(exc: BaseException | None) -> BaseException | None:
     """The KeyboardInterrupt or Terminated that `exc` was raised from, if any (pybind11
     modules, such as matplotlib's contourpy, turn one raised during their import into an
-    ImportError)."""
+    ImportError; Ray's compiled calls into a SystemError)."""
     while exc is not None:
         if isinstance(exc, (KeyboardInterrupt, Terminated)):
             return exc
@@ -147,19 +147,19 @@ def _run(argv: list[str] | None) -> int:
         extra = extra_of((exc.name or "").partition(".")[0])
         hint = f"pip install 'frog_env[{extra}]'" if extra else "install it"
         return _error(f"{exc.name} is not installed ({hint})")
-    except ImportError as exc:  # a signal during a C extension's import comes wrapped in one
+    except (ImportError, SystemError) as exc:
+        # A signal, or a failed allocation, inside C code comes wrapped in one of these: an
+        # extension's import (pybind11) or a compiled call (Ray's, numba's parallel kernel).
         signal_exc = _signal_behind(exc)
-        if signal_exc is None:
-            raise
-        return _stopped(signal_exc)
+        if signal_exc is not None:
+            return _stopped(signal_exc)
+        if isinstance(exc.__cause__ or exc.__context__, MemoryError):
+            return _error(f"out of memory ({exc.__cause__ or exc.__context__})")
+        raise
     except (UsageError, ConfigError, ValueError) as exc:
         return _error(str(exc))
     except MemoryError as exc:
         return _error(f"out of memory{f' ({exc})' if str(exc) else ''}")
-    except SystemError as exc:  # numba's parallel kernel: a MemoryError inside its threads
-        if not isinstance(exc.__cause__ or exc.__context__, MemoryError):
-            raise
-        return _error(f"out of memory in a compiled kernel ({exc.__cause__ or exc.__context__})")
     except OSError as exc:
         return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
     return 0

@@ -1,0 +1,125 @@
+"""The Ray of `frogswim experiment` (docs/scaling.md): a local one of its own (or a cluster
+joined by address), its dashboard off unless asked for (then on 127.0.0.1), the command's own
+signal handlers kept, and a watchdog process that ends every process the command started in
+Ray once the command ends, however it ends (SIGKILL included)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import threading
+
+from .run_config import RunConfigError
+
+
+@contextlib.contextmanager
+def ray_session(address: str | None, num_cpus: int | None, dashboard: bool):
+    """Ray, started (or joined) for the block, and shut down after it."""
+    import ray
+
+    # Ray's driver installs its own SIGTERM handler, which aborts the process, and Tune turns
+    # Ctrl-C into a stop that looks like an end: the command's own handlers are kept, so a
+    # signal ends it with one line, Tune's state kept for the rerun to resume.
+    os.environ["TUNE_DISABLE_SIGINT_HANDLER"] = "1"
+    in_main = threading.current_thread() is threading.main_thread()
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)} if in_main else {}
+    # "local": a new Ray of our own, even where another runs (ray.init would join it).
+    try:
+        ray.init(
+            address=address or "local",
+            num_cpus=num_cpus,
+            include_dashboard=dashboard,
+            **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
+            ignore_reinit_error=True,
+            log_to_driver=False,
+        )
+    except (MemoryError, RuntimeError, ConnectionError, OSError) as exc:
+        lines = str(exc).strip().splitlines() or [type(exc).__name__]
+        raise RunConfigError(
+            f"Ray did not start ({lines[-1][:160]!r}); it needs several GB of address space "
+            "(ulimit -v) and memory"
+        ) from None
+    for signum, handler in handlers.items():
+        if handler is not None:
+            signal.signal(signum, handler)
+    watchdog = None if address else _watch_session()
+    try:
+        yield
+    finally:
+        ray.shutdown()
+        if watchdog is not None:
+            watchdog.kill()
+            watchdog.wait()
+
+
+# Run by the watchdog: while the command (its parent) runs, note its descendants (Ray's
+# daemons, agents and workers) and their Ray session; once it ends, however it ends, end them
+# and every other process of that session (the agents and workers would live on).
+WATCHDOG = r"""
+import os, re, signal, sys, time
+import psutil
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+parent = psutil.Process(int(sys.argv[1]))
+seen, sessions = {}, set()
+while True:
+    try:
+        if parent.status() == psutil.STATUS_ZOMBIE:
+            break
+        for p in parent.children(recursive=True):
+            if p.pid == os.getpid():
+                continue
+            seen[p.pid] = p
+            sessions.update(re.findall(r"session_[0-9_-]+", " ".join(p.cmdline())))
+    except psutil.NoSuchProcess:
+        if not parent.is_running():
+            break
+    except psutil.Error:
+        pass
+    time.sleep(0.3)
+for _ in range(3):
+    found = list(seen.values())
+    for p in psutil.process_iter():
+        try:
+            if p.pid != os.getpid() and any(s in " ".join(p.cmdline()) for s in sessions):
+                found.append(p)
+        except psutil.Error:
+            pass
+    for p in found:
+        try:
+            if p.is_running():
+                p.kill()
+        except psutil.Error:
+            pass
+    time.sleep(0.5)
+"""
+
+
+def _watch_session() -> subprocess.Popen:
+    """A watchdog process that ends this command's Ray processes once the command ends."""
+    return subprocess.Popen(
+        [sys.executable, "-c", WATCHDOG, str(os.getpid())],
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,  # a Ctrl-C or a kill of the command's group leaves it be
+    )
+
+
+def check_reachable(address: str) -> None:
+    """A one-line error if nothing listens at a Ray address HOST:PORT (Ray itself retries
+    for minutes); `auto` and `ray://` addresses are left to Ray."""
+    import socket
+
+    if address == "auto" or "://" in address:
+        return
+    host, _, port = address.rpartition(":")
+    try:
+        socket.create_connection((host, int(port)), timeout=10).close()
+    except ValueError:
+        raise RunConfigError(f"--address must be HOST:PORT (got {address!r})") from None
+    except OSError as exc:
+        raise RunConfigError(
+            f"cannot reach a Ray cluster at {address} "
+            f"({exc.strerror or exc}); start one with `ray start --head`"
+        ) from None
