@@ -7,7 +7,7 @@ import statistics
 import pytest
 import yaml
 
-from frog_env.cli import main
+from frog_env.cli import build_parser, main
 
 experiment = pytest.importorskip("frog_env.agents.experiment")
 pytest.importorskip("ray")
@@ -264,3 +264,23 @@ def test_a_stopped_experiment_leaves_no_process_behind_and_resumes(tmp_path):
     assert (code, alive) == (-signal.SIGKILL, [])
     assert main(command[3:]) == 0
     assert {row["status"] for row in _rows(out).values()} == {"finished"}
+
+
+@pytest.mark.parametrize("dashboard", [False, True])
+def test_a_local_ray_has_no_dashboard_unless_asked_and_then_on_loopback(monkeypatch, dashboard):
+    import ray
+
+    from frog_env.agents import ray_session
+
+    seen = {}
+    monkeypatch.setattr(ray, "init", lambda **kwargs: seen.update(kwargs))
+    monkeypatch.setattr(ray, "shutdown", lambda: None)
+    monkeypatch.setattr(ray_session, "_watch_session", lambda: None)
+    with ray_session.ray_session(None, 1, dashboard):
+        pass
+    assert seen["address"] == "local" and seen["include_dashboard"] is dashboard
+    assert seen.get("dashboard_host") == ("127.0.0.1" if dashboard else None)
+    assert (
+        build_parser().parse_args(["experiment", "--config", "seeds", "--out", "x"]).dashboard
+        is False
+    )
