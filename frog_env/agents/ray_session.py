@@ -6,6 +6,7 @@ Ray once the command ends, however it ends (SIGKILL included)."""
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import signal
 import subprocess
@@ -35,6 +36,7 @@ def ray_session(address: str | None, num_cpus: int | None, dashboard: bool):
             **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
             ignore_reinit_error=True,
             log_to_driver=False,
+            logging_level=logging.WARNING,  # no "Started a local Ray instance" line
         )
     except (MemoryError, RuntimeError, ConnectionError, OSError) as exc:
         lines = str(exc).strip().splitlines() or [type(exc).__name__]
