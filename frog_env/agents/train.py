@@ -44,6 +44,7 @@ from .run_folder import (
     held_run,
     latest_checkpoint,
     load_newest,
+    load_saved_model,
     previous_evaluations,
     remove_run,
     run_lock,
@@ -165,8 +166,6 @@ def train(
 def _finished_run(run: Path, held: dict, config: dict, given: set, progress: bool):
     """The run in `run`, if it is this one and finished (the same command run again keeps
     it); else the one line that says what `--resume` and `--overwrite` would do."""
-    from .run_folder import load_saved_model
-
     wanted = dict(config)
     check_same_run(run, wanted, given | {"n_timesteps"})  # the target is this command's
     trained, target = held.get("trained_timesteps"), wanted["n_timesteps"]
