@@ -218,7 +218,7 @@ def test_trials_sharing_a_reward_and_config_share_their_optima():
 
 
 def _started_then_stopped(command, out, sig):
-    """Run `command` until a trial has written a checkpoint, then send `sig`: its exit
+    """Run `command` until a trial has written a new checkpoint, then send `sig`: its exit
     code, its stderr, and the processes it had started that are still alive 60 s later."""
     import os
     import subprocess
@@ -234,11 +234,16 @@ def _started_then_stopped(command, out, sig):
         start_new_session=True,
     )
     started, descendants = time.time(), {}
-    while time.time() - started < 300 and not list(out.glob("trials/*/checkpoints/*.zip")):
+    before = set(out.glob("trials/*/checkpoints/*.zip"))
+
+    def new_checkpoints():
+        return set(out.glob("trials/*/checkpoints/*.zip")) - before
+
+    while time.time() - started < 300 and not new_checkpoints():
         for p in psutil.Process(proc.pid).children(recursive=True):
             descendants[p.pid] = p
         time.sleep(0.2)
-    assert list(out.glob("trials/*/checkpoints/*.zip")), "no trial started"
+    assert new_checkpoints(), "no trial went on"
     assert len(descendants) >= 3  # Ray's daemons and the trials' workers
     os.kill(proc.pid, sig)
     _, err = proc.communicate(timeout=120)
