@@ -245,7 +245,9 @@ def test_the_same_command_again_keeps_the_finished_run(run_copy, capsys):
     out = capsys.readouterr().out
     assert f"{run} holds this run, trained to 256 timesteps: kept" in out
     assert "trained 256 timesteps" in out
-    assert _snapshot(run) == before
+    after = _snapshot(run)
+    assert after.pop(Path("learning_curve.png"))  # the command's plot of the evaluations
+    assert after == before
     assert main(["train", "--config", str(config), "--timesteps", "384", "--out", str(run)]) == 2
     _one_line_error(capsys, "holds this run, at 256 timesteps of 384: --resume continues it")
 
@@ -510,7 +512,7 @@ def test_shipped_config_by_name_from_any_folder_and_the_same_command_twice(
     capsys.readouterr()
     assert main(command) == 0
     assert "holds this run, trained to 512 timesteps: kept" in capsys.readouterr().out
-    assert _snapshot(tmp_path / "run") == before
+    assert _snapshot(tmp_path / "run") == before  # the learning curve drawn again, alike
 
 
 def test_resume_of_a_folder_without_a_run_starts_it(tmp_path):

@@ -38,6 +38,7 @@ RUN_FILES = (
     "tensorboard",
     "evaluations.npz",
     "model.zip",
+    "learning_curve.png",  # frogswim train's plot of evaluations.npz
     "evaluation.json",
     "evaluation.md",
     "strokes_map.png",

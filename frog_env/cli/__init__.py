@@ -18,6 +18,7 @@ import signal
 import sys
 import threading
 
+from .. import progress
 from ..config import ConfigError
 from .commands import UsageError
 from .parser import build_parser
@@ -135,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
 def _run(argv: list[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
+        progress.configure(False if args.quiet else None)
         extra = missing_extra(getattr(args, "extras", ()))
         if extra:
             return _error(
@@ -162,4 +164,6 @@ def _run(argv: list[str] | None) -> int:
         return _error(f"out of memory{f' ({exc})' if str(exc) else ''}")
     except OSError as exc:
         return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
+    finally:
+        progress.configure(None)
     return 0
