@@ -90,7 +90,7 @@ def train(
     with run_lock(run):
         held = held_run(run)
         if held is not None and not (resume or overwrite):
-            return _finished_run(run, held, config, given, progress)
+            return _finished_run(run, held, config, given)
         continuing = resume and held is not None
         if continuing:
             saved = check_same_run(run, config, given)
@@ -163,7 +163,7 @@ def train(
     return model
 
 
-def _finished_run(run: Path, held: dict, config: dict, given: set, progress: bool):
+def _finished_run(run: Path, held: dict, config: dict, given: set):
     """The run in `run`, if it is this one and finished (the same command run again keeps
     it); else the one line that says what `--resume` and `--overwrite` would do."""
     wanted = dict(config)
@@ -181,11 +181,9 @@ def _finished_run(run: Path, held: dict, config: dict, given: set, progress: boo
             f"{run / 'model.zip'} holds {model.num_timesteps} timesteps, its manifest "
             f"{trained}: --overwrite trains the run again"
         )
-    if progress:
-        print(
-            f"{run} holds this run, trained to {target} timesteps: kept "
-            "(--overwrite trains it again)"
-        )
+    print(
+        f"{run} holds this run, trained to {target} timesteps: kept (--overwrite trains it again)"
+    )
     return model
 
 
