@@ -259,7 +259,8 @@ def test_a_stopped_experiment_leaves_no_process_behind_and_resumes(tmp_path):
     import signal
     import sys
 
-    spec = _write(tmp_path / "tiny.yaml", {**TINY, "timesteps": 4096})
+    # Checkpoints every 4096 timesteps: each stop comes after a new one, mid-trial.
+    spec = _write(tmp_path / "tiny.yaml", {**TINY, "timesteps": 12288})
     out = tmp_path / "out"
     command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
     command += ["--out", str(out), "--num-cpus", "2"]

@@ -144,10 +144,10 @@ class EnvOptions:
                 f"sets each glide (got {shown(self.glide_duration)})"
             )
         cap = self.power_cap
-        for name in ("cost_weight", "power_cap"):
-            value = getattr(self, name)
-            if value is not None and not _finite(value):
-                raise ValueError(f"{name} must be a finite number (got {shown(value)})")
+        for name, rule in (("cost_weight", "finite"), ("power_cap", "positive and finite")):
+            value = getattr(self, name)  # an int beyond float's range, too, in one line
+            if value is not None and _real(value) and not _finite(value):
+                raise ValueError(f"{name} must be {rule} (got {shown(value)})")
         normalised = {
             "strokes": int(strokes),
             "glide_duration": float(self.glide_duration),
