@@ -48,7 +48,7 @@ def _finite(x: float) -> bool:
 _RULE_TEXT = {_positive: "> 0", _non_negative: ">= 0", _finite: "finite"}
 # Every number of a frog's model (SI units) lies far inside this window; beyond it a
 # quotient of them (a step of a stroke 5e-324 s long) is no longer a float.
-MAGNITUDE = (1e-9, 1e9)
+MAGNITUDE = (1e-30, 1e30)
 
 
 def _number(rule, doc: str, kind: type = float):

@@ -60,7 +60,7 @@ def test_any_config_value_is_taken_exactly_or_refused_naming_the_key(key, value)
         assert taken == float(value) and type(taken) is type(DEFAULTS[section][name])
 
 
-edges = st.sampled_from([5e-324, 2.2e-308, 1e-300, 1e-9, 1e9, 1e300, 1.7e308, 10**300])
+edges = st.sampled_from([5e-324, 2.2e-308, 1e-300, 1e-30, 1e-12, 1e30, 1e300, 1.7e308, 10**300])
 
 
 @given(st.dictionaries(st.sampled_from(NUMBER_KEYS), edges.map(lambda x: x), max_size=3))

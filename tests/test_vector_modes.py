@@ -31,6 +31,15 @@ KWARGS = [
 ]
 
 
+def gymnasiums_time_limit():
+    """Gymnasium's own TimeLimit: rl_zoo3.gym_patches, once imported (tests/test_zoo.py),
+    puts a subclass with other semantics in its place (no truncation at a terminal step)."""
+    cls = gym.wrappers.TimeLimit
+    while not cls.__module__.startswith("gymnasium"):
+        cls = cls.__mro__[1]
+    return cls
+
+
 def native_and_sync(n, mode, kwargs):
     native = gym.make_vec(
         "FrogSwim-v0",
@@ -39,11 +48,15 @@ def native_and_sync(n, mode, kwargs):
         autoreset_mode=mode,
         **kwargs,
     )
+    kwargs = dict(kwargs)
+    limit = kwargs.pop("max_episode_steps", None)
+    time_limit = gymnasiums_time_limit()
     sync = gym.make_vec(
         "FrogSwim-v0",
         num_envs=n,
         vectorization_mode="sync",
         vector_kwargs={"autoreset_mode": mode},
+        wrappers=[lambda env: time_limit(env, limit)] if limit else None,
         **kwargs,
     )
     return native, sync
@@ -52,6 +65,9 @@ def native_and_sync(n, mode, kwargs):
 def assert_same_info(ours, theirs, path="info"):
     """Equal keys, and equal arrays of equal dtype; `final_obs` row by row where final
     (ours is a (n, 4) array, Gymnasium's an object array of rows)."""
+    # rl_zoo3.gym_patches, once imported (tests/test_zoo.py), patches Gymnasium's TimeLimit
+    # to add this key; Gymnasium's own does not.
+    theirs = {k: v for k, v in theirs.items() if k.lstrip("_") != "TimeLimit.truncated"}
     assert ours.keys() == theirs.keys(), (path, sorted(ours.keys() ^ theirs.keys()))
     for key, value in theirs.items():
         if isinstance(value, dict):
