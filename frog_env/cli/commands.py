@@ -367,6 +367,7 @@ def cmd_biology(args) -> None:
     )
     command += " --ppo" if args.ppo else ""
     command += f" --ppo-timesteps {args.ppo_timesteps}" if args.ppo_timesteps else ""
+    command += f" --ioc --ioc-replicates {args.ioc_replicates}" if args.ioc else ""
     ppo = None
     if args.ppo:
         from ..agents.biology import ppo_subset
@@ -376,7 +377,9 @@ def cmd_biology(args) -> None:
         )
     grid = " x ".join(map(str, args.grid))
     progress.note(
-        f"biology: every objective over the {grid} grid, {args.replicates} replicates ..."
+        f"biology: every objective over the {grid} grid, {args.replicates} replicates"
+        + (", then inverse optimal control" if args.ioc else "")
+        + " ..."
     )
     result = write_report(
         load_model(args.config),
@@ -386,6 +389,8 @@ def cmd_biology(args) -> None:
         seed=args.seed,
         command=command,
         ppo=ppo,
+        ioc=args.ioc,
+        ioc_replicates=args.ioc_replicates,
     )
     print(
         f"wrote {Path(args.out) / 'biology.md'}, biology.json and figures in "
