@@ -7,10 +7,11 @@ import statistics
 import pytest
 import yaml
 
-from frog_env.cli import main
+from frog_env.cli import build_parser, main
 
 experiment = pytest.importorskip("frog_env.agents.experiment")
 pytest.importorskip("ray")
+from frog_env.agents.experiment_results import SUMMARY_COLUMNS, summary_cells  # noqa: E402
 
 TINY = {
     "base": "ppo_peak_velocity",
@@ -73,6 +74,11 @@ def test_a_failed_trial_is_recorded_the_others_go_on_and_a_rerun_resumes(tmp_pat
     assert rows["peak_velocity"]["return"] == done["return"]
     summary = (out / "summary.md").read_text()
     assert "| glide_velocity | 1 |" in summary and "| peak_velocity | 1 |" in summary
+    optima = json.loads((out / "optima.json").read_text())  # one per reward, kept for reruns
+    assert len(optima) == 2
+    assert {v["optimum"]["reward"] for v in optima.values()} == {
+        float(rows[r]["optimum_return"]) for r in ("peak_velocity", "glide_velocity")
+    }
 
     other = _write(tmp_path / "other.yaml", {**TINY, "timesteps": 1024})
     assert main(["experiment", "--config", str(other), "--out", str(out)]) == 2  # not resumed
@@ -89,6 +95,8 @@ def test_a_failed_trial_is_recorded_the_others_go_on_and_a_rerun_resumes(tmp_pat
         ({"samples": 2, "grid": {"seed": [0, 1]}}, "samples"),
         ({"trials": 3}, "unknown key(s) trials"),
         ({"base": "no_such_config"}, "no_such_config"),
+        ({"grid": {"seed": [0, 0]}}, "grid.seed gives 0 twice; each value is one trial"),
+        ({"grid": {"env_kwargs.reward": ["distance", "distance"]}}, "gives distance twice"),
     ],
 )
 def test_a_bad_experiment_file_is_one_line_naming_the_value(tmp_path, capsys, change, message):
@@ -155,14 +163,130 @@ def test_summary_is_mean_and_sd_over_seeds_of_each_other_cell():
             "seed": s,
             "status": "finished",
             "ratio": v,
-            **{c: 1.0 for c in experiment.SUMMARY_COLUMNS if c != "ratio"},
+            **{c: 1.0 for c in SUMMARY_COLUMNS if c != "ratio"},
         }
         for (r, s), v in ratios.items()
     ]
     rows.append({"env_kwargs.reward": "b", "seed": 2, "status": "failed"})
-    cells = {c["env_kwargs.reward"]: c for c in experiment.summary_cells(spec, rows)}
+    cells = {c["env_kwargs.reward"]: c for c in summary_cells(spec, rows)}
     assert cells["a"]["n"] == 3 and cells["b"]["n"] == 2  # the failed trial is left out
     assert cells["a"]["ratio"] == pytest.approx(
         (statistics.mean([0.5, 0.7, 0.9]), statistics.stdev([0.5, 0.7, 0.9]))
     )
     assert cells["b"]["ratio"] == pytest.approx((0.3, statistics.stdev([0.2, 0.4])))
+
+
+def test_ray_failing_to_start_is_one_line(tmp_path, capsys, monkeypatch):
+    """What Ray raises when it cannot start (under an address-space cap, say), injected."""
+    import ray
+
+    def no_memory(**kwargs):
+        raise RuntimeError("Failed to start the raylet.\n...\nstd::bad_alloc")
+
+    monkeypatch.setattr(ray, "init", no_memory)
+    spec = _write(tmp_path / "tiny.yaml", TINY)
+    assert main(["experiment", "--config", str(spec), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Ray did not start ('std::bad_alloc')" in err
+
+
+def test_a_training_run_folder_is_refused(tmp_path, capsys):
+    spec = _write(tmp_path / "tiny.yaml", TINY)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "meta.json").write_text("{}")
+    assert main(["experiment", "--config", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds a training run; give another --out" in err
+    assert sorted(p.name for p in out.iterdir()) == ["meta.json"]
+
+
+def test_trials_sharing_a_reward_and_config_share_their_optima():
+    """The seeds experiment (3 rewards x 5 seeds): 3 optima to compute, not 15."""
+    spec = experiment.load_experiment("seeds")
+    keys = {
+        experiment.optima_key(spec.trial_config(cell).get("env_kwargs", {}))
+        for cell in spec.cells()
+    }
+    assert len(spec.cells()) == 15 and len(keys) == 3
+    morphology = experiment.load_experiment("morphology")  # one reward, 4 foot lengths
+    keys = {
+        experiment.optima_key(morphology.trial_config(cell).get("env_kwargs", {}))
+        for cell in morphology.cells()
+    }
+    assert len(keys) == len(morphology.grid["env_kwargs.config.foot.length"])
+
+
+def _started_then_stopped(command, out, sig):
+    """Run `command` until a trial has written a new checkpoint, then send `sig`: its exit
+    code, its stderr, and the processes it had started that are still alive 60 s later."""
+    import os
+    import subprocess
+    import time
+
+    import psutil
+
+    proc = subprocess.Popen(
+        command,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    started, descendants = time.time(), {}
+    before = set(out.glob("trials/*/checkpoints/*.zip"))
+
+    def new_checkpoints():
+        return set(out.glob("trials/*/checkpoints/*.zip")) - before
+
+    while time.time() - started < 300 and not new_checkpoints():
+        for p in psutil.Process(proc.pid).children(recursive=True):
+            descendants[p.pid] = p
+        time.sleep(0.2)
+    assert new_checkpoints(), "no trial went on"
+    assert len(descendants) >= 3  # Ray's daemons and the trials' workers
+    os.kill(proc.pid, sig)
+    _, err = proc.communicate(timeout=120)
+    _, alive = psutil.wait_procs([p for p in descendants.values() if p.is_running()], 60)
+    return proc.returncode, err, [p.name() for p in alive]
+
+
+@pytest.mark.slow
+def test_a_stopped_experiment_leaves_no_process_behind_and_resumes(tmp_path):
+    """SIGTERM of `frogswim experiment` mid-trial is one line and 143, SIGKILL is SIGKILL;
+    after either, no process it started (Ray's daemons, agents, trial workers) lives on, and
+    the same command then resumes the experiment to its end."""
+    import signal
+    import sys
+
+    # Checkpoints every 4096 timesteps: each stop comes after a new one, mid-trial.
+    spec = _write(tmp_path / "tiny.yaml", {**TINY, "timesteps": 12288})
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
+    command += ["--out", str(out), "--num-cpus", "2"]
+    code, err, alive = _started_then_stopped(command, out, signal.SIGTERM)
+    assert (code, err, alive) == (143, "frogswim: terminated\n", [])
+    code, err, alive = _started_then_stopped(command, out, signal.SIGKILL)
+    assert (code, alive) == (-signal.SIGKILL, [])
+    assert main(command[3:]) == 0
+    assert {row["status"] for row in _rows(out).values()} == {"finished"}
+
+
+@pytest.mark.parametrize("dashboard", [False, True])
+def test_a_local_ray_has_no_dashboard_unless_asked_and_then_on_loopback(monkeypatch, dashboard):
+    import ray
+
+    from frog_env.agents import ray_session
+
+    seen = {}
+    monkeypatch.setattr(ray, "init", lambda **kwargs: seen.update(kwargs))
+    monkeypatch.setattr(ray, "shutdown", lambda: None)
+    monkeypatch.setattr(ray_session, "_watch_session", lambda: None)
+    with ray_session.ray_session(None, 1, dashboard):
+        pass
+    assert seen["address"] == "local" and seen["include_dashboard"] is dashboard
+    assert seen.get("dashboard_host") == ("127.0.0.1" if dashboard else None)
+    assert (
+        build_parser().parse_args(["experiment", "--config", "seeds", "--out", "x"]).dashboard
+        is False
+    )
