@@ -140,7 +140,7 @@ def test_observed_parameters_are_normalised_to_their_ranges():
 
 
 def test_set_params_holds_across_resets_until_released():
-    vec = FrogSwimVectorEnv(num_envs=3, randomize=RANGES)
+    vec = FrogSwimVectorEnv(num_envs=3, randomize=RANGES, autoreset_mode="SameStep")
     vec.reset(seed=0)
     vec.set_params({"foot.length": 0.04, "leg.foot_mass": [0.0001, 0.0003]}, indices=[0, 2])
     for _ in range(2):  # one-stroke episodes: every step resets every env
