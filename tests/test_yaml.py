@@ -136,4 +136,5 @@ def test_any_document_reads_back_or_is_one_line(tmp_path_factory, data, wrap):
     except ConfigError as exc:
         _one_line(str(exc), str(path), "nested deeper than")
         return
-    assert read == data or read != read  # NaN is not equal to itself
+    # Compared as YAML text: a NaN anywhere is not equal to itself.
+    assert yaml.safe_dump(read) == yaml.safe_dump(data)
