@@ -48,7 +48,8 @@ def test_integrate_serial(overrides, with_work):
     phi = np.pi * rng.uniform(-1.0, 1.0, n)
     v0 = rng.uniform(-0.5, 2.0, n)
     for strokes in ((trans, rot, phi, v0), (trans[:1], rot[:1], phi[:1], v0[:1])):
-        args = (*strokes, tuple(model.params), tuple(model.leg_params), 40, True, with_work, 1)
+        p_values, lp_values = tuple(model.params), tuple(model.leg_params)
+        args = (*strokes, p_values, lp_values, None, None, 40, True, with_work, 1)
         _assert_same_bits(aot_build(*args), jit_build(*args))
 
 
@@ -68,7 +69,7 @@ def test_after_stroke_for_every_reward():
         for strokes_done in (0, 1, 2):
             stroke = tuple(rng.uniform(0.05, 1.0, 6))
             episode = tuple(rng.uniform(0.0, 1.0, 3))
-            task = (3, code, 0.5, 0.3, 0.01, 0.2, 0.04)
+            task = (3, code, 0.5, 0.3, 0.01, 0.2)
             glide_time = float(rng.uniform(0.0, 0.5))
             results = []
             for build in (aot_build, jit_build):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import os
 import textwrap
 from pathlib import Path
 
@@ -68,14 +69,29 @@ def _table(summary: dict) -> str:
     return "\n".join(f"{k:<{width}}  {summary[k]:>12.6g}  {u:<6} {d}" for k, u, d in rows)
 
 
+def _writable(path: Path, option: str) -> None:
+    """Refuse at once, before any work, an output path that cannot be written: the nearest
+    folder of it that exists must be a writable folder."""
+    existing = next(p for p in (path, *path.parents) if p.exists() or p == Path(p.anchor))
+    if not existing.is_dir():
+        raise UsageError(f"{option} {path}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {path}: {existing} is not writable")
+
+
 def _output_file(path: str | None, option: str = "--out") -> None:
     if path is not None and Path(path).is_dir():
         raise UsageError(f"{option} {path} is a directory; give a file name")
+    if path is not None:
+        _writable(Path(path).absolute().parent, option)
 
 
-def _output_folder(path: str) -> None:
+def _output_folder(path: str | None) -> None:
+    if path is None:
+        return
     if Path(path).exists() and not Path(path).is_dir():
         raise UsageError(f"--out {path} is a file; give a directory")
+    _writable(Path(path).absolute(), "--out")
 
 
 def cmd_stroke(args) -> None:
@@ -268,6 +284,7 @@ def cmd_sensitivity(args) -> None:
     progress.note("sensitivity: the torch twin's derivatives of every output ...")
     from ..research import sensitivity
 
+    _output_folder(args.out)
     strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
     if args.draws == 1 or args.draws < 0:
         raise UsageError(f"--draws must be 0 (no C_D check) or >= 2 (got {args.draws})")
@@ -286,6 +303,34 @@ def cmd_optimize(args) -> None:
 
     result = optimize.optimize(args.reward, args.config, args.fixed_phase, args.starts)
     print(io.json_text(result) if args.json else optimize.optimize_text(result))
+
+
+def cmd_codesign(args) -> None:
+    from ..research import codesign
+
+    _output_folder(args.out)
+    if args.constraint not in codesign.CONSTRAINTS:
+        raise UsageError(
+            f"--constraint must be one of {', '.join(codesign.CONSTRAINTS)} "
+            f"(got {args.constraint!r})"
+        )
+    try:
+        record = codesign.codesign(
+            load_model(args.config),
+            args.reward,
+            args.constraint,
+            args.parameter,
+            stroke_grid=tuple(args.stroke_grid or codesign.STROKE_GRID),
+        )
+    except ValueError as exc:  # the reward or its parameter
+        raise UsageError(str(exc)) from None
+    codesign.write_report(record, args.out)
+    print(
+        f"wrote {Path(args.out) / 'codesign.md'}, codesign.json and codesign_map.png in "
+        f"{record['seconds']:.1f} s. The calibrated foot at its best stroke reaches "
+        f"{record['calibrated_over_optimum']:.3f} of the co-designed optimum; its length is "
+        f"{record['length_ratio']:.3f} x the optimum's."
+    )
 
 
 def config_summary(path: Path, width: int = 90) -> str:
@@ -359,7 +404,13 @@ def cmd_experiment(args) -> None:
     progress.note(f"experiment {args.config}: trials on Ray Tune ...")
     from frog_env.agents.experiment import run_experiment
 
-    summary = run_experiment(args.config, args.out, address=args.address, num_cpus=args.num_cpus)
+    summary = run_experiment(
+        args.config,
+        args.out,
+        address=args.address,
+        num_cpus=args.num_cpus,
+        dashboard=args.dashboard,
+    )
     print(
         f"{summary['finished']} of {summary['trials']} trials finished; "
         f"wrote {Path(args.out) / 'results.csv'} and summary.md"
