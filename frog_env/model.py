@@ -380,12 +380,17 @@ class FrogModel:
             reach = at("leg.thigh_length") + at("leg.shank_length")
             travel = float(np.broadcast_to(self.ankle_travel(inputs[0], own), inputs[0].shape)[i])
             where = "" if own is None else index_text(i, own.shape)
+            way_out = (
+                "read the COM's velocity (readings.velocity_reference: com), which needs no leg"
+                if self.params.body_reference
+                else "simulate with work=False"
+            )
             raise ValueError(
                 f"stroke{where} trans={inputs[0, i]:g} m/s, rot={inputs[1, i]:g} rad/s, "
                 f"phase={inputs[2, i]:g}: the ankle path leaves the leg's reach "
                 f"(thigh + shank = {reach:g} m; the ankle travels {travel:g} m aft from "
                 f"({at('leg.ankle_start_forward'):g}, {at('leg.ankle_start_lateral'):g}) m of "
-                f"the hip). Shorten the stroke, lengthen the leg, or simulate with work=False."
+                f"the hip). Shorten the stroke, lengthen the leg, or {way_out}."
             )
 
     def leg_pose(self, trans: float, rot: float, phase: float, t) -> dict[str, np.ndarray]:
@@ -432,7 +437,11 @@ class FrogModel:
             )
         self._check_range(inputs)
         (trans,), (rot,), (phase,), (v0,) = inputs
-        return reference_stroke(self.params, trans, rot, np.pi * phase, v0, rtol=rtol)
+        if self.params.body_reference:
+            self._check_reach(inputs)
+        return reference_stroke(
+            self.params, self.leg_params, trans, rot, np.pi * phase, v0, rtol=rtol
+        )
 
 
 def load_model(path: str | Path | Mapping[str, Any] | Config | None = None) -> FrogModel:

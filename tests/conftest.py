@@ -18,6 +18,13 @@ def model():
 
 
 @pytest.fixture(scope="session")
+def com_model(model):
+    """The shipped model read at the centre of mass: the equation of motion alone, with no
+    leg to reach (the operating range and the integrator's accuracy are its own)."""
+    return model.with_overrides({"readings": {"velocity_reference": "com"}})
+
+
+@pytest.fixture(scope="session")
 def known_parameters(model):
     """Morphology inside the calibration box, and the targets the model itself gives there:
     a calibration that works fits these back exactly."""

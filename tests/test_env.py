@@ -43,7 +43,8 @@ def test_reward_is_the_models_summary_for_the_same_stroke(model, reward):
 
 
 def test_multi_stroke_episode_carries_the_glide_speed(model):
-    """Each stroke starts from the previous one's glide end: v / (1 + k v t / m_eff)."""
+    """Each stroke starts from the previous one's glide end: v / (1 + k v t / m_eff), v the
+    COM's velocity at the stroke's end (the legs still, the whole frog glides at it)."""
     glide = 0.15
     env = gym.make("FrogSwim-v0", strokes=3, glide_duration=glide, reward="distance")
     obs, _ = env.reset(seed=0)
@@ -57,7 +58,7 @@ def test_multi_stroke_episode_carries_the_glide_speed(model):
         assert info["v0"] == pytest.approx(speed)
         expected = model.simulate(0.8, 60.0, 0.0, speed).summary()
         assert info["peak_velocity"] == pytest.approx(expected["peak_velocity"], rel=1e-12)
-        v = expected["glide_velocity"]
+        v = expected["end_velocity"]
         last = stroke == 2
         speed = v if last else v / (1 + k * v * glide / m_eff)
         distance = 0.0 if last else m_eff / k * np.log1p(k * v * glide / m_eff)

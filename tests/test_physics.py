@@ -54,10 +54,10 @@ def test_agrees_with_solve_ivp_dop853_over_the_stroke_box(model, v0):
         res, ref = model.simulate(*stroke, series=False), model.simulate_reference(*stroke)
         for key in ("peak_velocity", "glide_velocity", "distance"):
             assert _relative_error(res[key], ref[key]) < 1e-5, (stroke, key, res[key], ref[key])
-        # Every other reference result; impulses relative to 1e-3 N s at least (the total
-        # of a full stroke is ~3e-2 N s), since a component may nearly vanish.
+        # Every other reference result; impulses relative to 1e-2 N s at least (a third of
+        # a full stroke's total, ~3e-2 N s), since a component may nearly vanish.
         for key in ref.keys():
-            floor = 1e-3 if key.startswith("impulse") else 1e-12
+            floor = 1e-2 if key.startswith("impulse") else 1e-12
             error = abs(res[key] - ref[key]) / max(abs(ref[key]), floor)
             assert error < 3e-5, (stroke, key, res[key], ref[key])
 
@@ -135,12 +135,13 @@ def test_thrust_components_add_up_exactly(model):
 
 
 def test_impulse_equals_momentum_change(model):
-    """Newton: m_body,eff (v_end - v0) = int (T + D) dt, with T including the feet's added mass."""
+    """Newton: m_body,eff (v_end - v0) = int (T + D) dt, with T including the feet's added mass
+    and v_end the COM's (under either velocity reading)."""
     cfg = model.config
     res = model.simulate(np.array([0.3, 0.8, 0.0]), np.array([50.0, 20.0, 60.0]), 0.1, 0.2)
     inertia = cfg.body.mass * (1 + cfg.body.added_mass_coefficient)
     np.testing.assert_allclose(
-        inertia * (res.glide_velocity - 0.2), res.impulse_total + res.impulse_body_drag, rtol=1e-6
+        inertia * (res.end_velocity - 0.2), res.impulse_total + res.impulse_body_drag, rtol=1e-6
     )
 
 

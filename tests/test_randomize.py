@@ -114,7 +114,7 @@ def test_seeded_runs_repeat_exactly():
 
 def test_each_frogs_reward_is_its_own_models():
     """The info reports the frog's parameters, and a model made with them gives the stroke's
-    reward (peak velocity) and its glide (the next stroke's start speed)."""
+    reward (peak velocity) and its glide from the COM's end velocity (the next stroke's start)."""
     env = gym.make("FrogSwim-v0", randomize=RANGES, strokes=2, glide_duration=0.1)
     _, info = env.reset(seed=11)
     frog = {key: info[key] for key in RANGES}
@@ -127,7 +127,7 @@ def test_each_frogs_reward_is_its_own_models():
     own = frog_env.load_model(overrides)
     res = own.simulate(step_info["trans"], step_info["rot"], step_info["phase"], 0.0)
     assert reward == res.peak_velocity and step_info["foot.length"] == frog["foot.length"]
-    end_speed, _ = frog_env.model.glide(res.glide_velocity, 0.1, own.params)
+    end_speed, _ = frog_env.model.glide(res.end_velocity, 0.1, own.params)
     assert step_info["glide_end_speed"] == pytest.approx(end_speed, rel=1e-15)
 
 

@@ -53,26 +53,26 @@ def test_bad_or_out_of_range_inputs_are_named(model, kwargs, message):
     assert "\n" not in str(err.value)
 
 
-def test_the_range_scales_with_the_step(model):
+def test_the_range_scales_with_the_step(com_model):
     """More steps, a proportionally wider range per step (80 steps admit twice the start
     speed and foot speed); the rotation amplitude's bound pi does not depend on the step."""
-    fine = model.with_overrides({"numerics": {"steps": 80}})
-    coarse_range, fine_range = model.operating_range(), fine.operating_range()
+    fine = com_model.with_overrides({"numerics": {"steps": 80}})
+    coarse_range, fine_range = com_model.operating_range(), fine.operating_range()
     for name in ("trans", "v0"):
         np.testing.assert_allclose(fine_range[name], np.multiply(coarse_range[name], 2.0))
-    duration = model.config.stroke.duration
+    duration = com_model.config.stroke.duration
     assert fine_range["rot"][1] == coarse_range["rot"][1] == pytest.approx(np.pi**2 / 2 / duration)
     assert np.isfinite(fine.simulate(6.0, 90.0, v0=9.0, series=False, work=False).peak_velocity)
     with pytest.raises(ValueError, match="v0=9 m/s is outside"):
-        model.simulate(0.8, 60.0, v0=9.0)
+        com_model.simulate(0.8, 60.0, v0=9.0)
 
 
-def test_edges_of_the_range_agree_with_solve_ivp(model):
+def test_edges_of_the_range_agree_with_solve_ivp(com_model):
     """The range's far corners (foot fastest, start speed at both ends) within 1e-5: peak and
     glide velocity relative to themselves, distance relative to the body's largest travel
     at its fastest over the stroke (a corner's forward and backward motion can cancel to a
     fraction of a millimetre, where a relative error means nothing)."""
-    limits = model.operating_range()
+    limits = com_model.operating_range()
     trans, rot, (v_low, v_high) = limits["trans"][1], limits["rot"][1], limits["v0"]
     for stroke in [
         (trans, rot, 0.5, v_low),
@@ -80,9 +80,9 @@ def test_edges_of_the_range_agree_with_solve_ivp(model):
         (0.0, rot, 1.0, v_low),
         (trans, 0.0, 0.0, v_high),
     ]:
-        res = model.simulate(*stroke, series=False, work=False)
-        ref = model.simulate_reference(*stroke)
-        travel = max(abs(ref["peak_velocity"]), abs(stroke[3])) * model.config.stroke.duration
+        res = com_model.simulate(*stroke, series=False, work=False)
+        ref = com_model.simulate_reference(*stroke)
+        travel = max(abs(ref["peak_velocity"]), abs(stroke[3])) * com_model.config.stroke.duration
         scale = {
             "peak_velocity": abs(ref["peak_velocity"]),
             "glide_velocity": abs(ref["glide_velocity"]),

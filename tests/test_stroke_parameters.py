@@ -148,27 +148,27 @@ def test_bad_parameters_are_named_by_key_and_index(model, params, message):
     assert "\n" not in str(err.value)
 
 
-def test_the_operating_range_is_each_strokes_own(model):
+def test_the_operating_range_is_each_strokes_own(com_model):
     """The step is each stroke's duration / steps: a foot speed inside the range of a short
     stroke is outside that of a long one, and the error names the stroke and its range."""
-    (_, high), duration = model.operating_range()["trans"], model.config.stroke.duration
-    trans = 0.9 * high  # inside at the model's duration
+    (_, high), duration = com_model.operating_range()["trans"], com_model.config.stroke.duration
+    trans = 0.9 * high  # inside at the com_model's duration
     durations = np.array([duration, 0.5 * duration, 2.0 * duration])
     long_high = high / 2.0
     with pytest.raises(ValueError) as err:
-        model.simulate(trans, 0.0, params={"stroke.duration": durations}, work=False)
+        com_model.simulate(trans, 0.0, params={"stroke.duration": durations}, work=False)
     assert f"trans[2]={trans:g} m/s is outside the validated operating range [0, " in str(err.value)
     assert f"{long_high:.4g}] m/s" in str(err.value)
-    fine = model.simulate(trans, 0.0, params={"stroke.duration": durations[:2]}, work=False)
+    fine = com_model.simulate(trans, 0.0, params={"stroke.duration": durations[:2]}, work=False)
     assert np.all(np.isfinite(fine.peak_velocity))
 
 
-def test_the_legs_reach_is_each_strokes_own(model):
+def test_the_legs_reach_is_each_strokes_own(com_model):
     """A shank too short for the ankle's travel of the third stroke."""
     short = {"leg.shank_length": np.array([0.026, 0.026, 0.001])}
     with pytest.raises(ValueError, match=r"stroke\[2\] trans=0.8 m/s.*leaves the leg's reach"):
-        model.simulate(0.8, 60.0, params=short)
-    res = model.simulate(0.8, 60.0, params=short, work=False)
+        com_model.simulate(0.8, 60.0, params=short)
+    res = com_model.simulate(0.8, 60.0, params=short, work=False)
     assert np.all(np.isfinite(res.peak_velocity))
 
 

@@ -255,8 +255,8 @@ def test_still_leg_does_no_work_and_efficiency_is_zero(model, reading):
     assert (res.com_work > 0) if reading == "absolute" else (res.com_work < 0)
 
 
-def test_stroke_beyond_reach_is_an_error_naming_it(model):
-    far = model.with_overrides({"leg": {"ankle_start_forward": -0.04}})
+def test_stroke_beyond_reach_is_an_error_naming_it(com_model):
+    far = com_model.with_overrides({"leg": {"ankle_start_forward": -0.04}})
     with pytest.raises(
         ValueError,
         match=r"stroke trans=0.8 m/s, rot=30 rad/s, phase=0: the ankle "
@@ -266,6 +266,10 @@ def test_stroke_beyond_reach_is_an_error_naming_it(model):
     assert far.simulate(0.8, 30.0, work=False).peak_velocity > 0
     with pytest.raises(AttributeError, match="work=True"):
         _ = far.simulate(0.8, 30.0, work=False).efficiency
+    # A body point's velocity needs the leg even without the work: refused, with the way out.
+    body = far.with_overrides({"readings": {"velocity_reference": "body"}})
+    with pytest.raises(ValueError, match=r"leg's reach .*readings.velocity_reference: com"):
+        body.simulate(0.8, 30.0, work=False)
 
 
 def test_paper_inertia_switch(model):
@@ -287,11 +291,14 @@ def test_reach_check_uses_the_path_ends(model):
     np.testing.assert_allclose(model.leg_extension(trans), res.leg_extension_max, rtol=1e-12)
 
 
-def test_body_point_reading_moves_faster_than_the_com(model):
+def test_body_point_reading_moves_faster_than_the_com(model, com_model):
     """While the legs swing aft the body runs ahead of the COM (docs/model.md §4.5 reading)."""
     body = model.with_overrides({"readings": {"velocity_reference": "body"}})
-    com, point = model.simulate(0.8, 60.0, work=False), body.simulate(0.8, 60.0, work=False)
+    com, point = com_model.simulate(0.8, 60.0, work=False), body.simulate(0.8, 60.0, work=False)
     assert point.peak_velocity > com.peak_velocity
+    # The reading changes what is reported, not the motion: the COM's end velocity is one.
+    assert point.end_velocity == pytest.approx(com.glide_velocity, rel=1e-12)
+    assert point.distance == pytest.approx(com.distance, rel=1e-12)
     leg = model.config.leg
     legs_fraction = 2 * (leg.thigh_mass + leg.shank_mass + leg.foot_mass) / model.config.body.mass
     # "roughly the legs' mass fraction times their aft velocity" (feet at most 0.8 m/s).

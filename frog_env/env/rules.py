@@ -55,7 +55,8 @@ class StrokeOutcome(NamedTuple):
     reward does not need)."""
 
     peak_velocity: float
-    glide_velocity: float
+    glide_velocity: float  # as reported (readings.velocity_reference)
+    end_velocity: float  # the COM's: the glide's and the next stroke's start
     distance: float
     efficiency: float
     joint_work: float
@@ -154,11 +155,11 @@ def after_stroke(strokes_done, glide_time, stroke, episode, task, p_values, obs,
     s, e, t, p = StrokeOutcome(*stroke), Episode(*episode), Task(*task), Parameters(*p_values)
     done = strokes_done + 1
     terminated = done >= t.strokes
-    speed, glide_distance = s.glide_velocity, 0.0
+    speed, glide_distance = s.end_velocity, 0.0
     if terminated:
         glide_time = 0.0
     elif glide_time > 0.0:
-        speed, glide_distance = glide(s.glide_velocity, glide_time, p)
+        speed, glide_distance = glide(s.end_velocity, glide_time, p)
     swum = s.distance + glide_distance
     time = p.duration + glide_time
     step = Step(
@@ -215,7 +216,7 @@ def strokes_of_actions(actions, speed, rules):
 
 @njit
 def after_strokes(strokes_done, glides, outcomes, episodes, task, p_values, table):
-    """`after_stroke` over n envs: `outcomes` (6, n) and `episodes` (3, n) hold the rows of
+    """`after_stroke` over n envs: `outcomes` (7, n) and `episodes` (3, n) hold the rows of
     `StrokeOutcome` and `Episode`; env i's `Parameters` are `stroke_parameters(p_values,
     table, i)` (`table`: None where the envs share `p_values`, else the frogs' own,
     `StrokeParameters.table`). Returns the `AfterStroke` fields as arrays (n,), in its order,
@@ -237,6 +238,7 @@ def after_strokes(strokes_done, glides, outcomes, episodes, task, p_values, tabl
                     outcomes[3, i],
                     outcomes[4, i],
                     outcomes[5, i],
+                    outcomes[6, i],
                 ),
                 (episodes[0, i], episodes[1, i], episodes[2, i]),
                 task,

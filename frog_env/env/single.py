@@ -69,7 +69,7 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
 
     | Num | Observation                                       | Min  | Max | Unit |
     |-----|---------------------------------------------------|------|-----|------|
-    | 0   | body speed at the start of the next stroke        | -10  | 10  | m/s  |
+    | 0   | speed (COM) at the start of the next stroke       | -10  | 10  | m/s  |
     | 1   | fraction of the episode's strokes still to come   | 0    | 1   | 1    |
     | 2   | peak velocity of the last stroke (0 before any)   | -10  | 10  | m/s  |
     | 3   | glide velocity of the last stroke (0 before any)  | -10  | 10  | m/s  |
@@ -85,7 +85,7 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     both legs under the config's `readings.work`, docs/model.md §5). The formulas of the
     stroke-cost rewards are those of `frog_env.objectives` (docs/biology.md):
     - `"peak_velocity"`: the largest body velocity in the stroke, m/s;
-    - `"glide_velocity"`: the body velocity at the stroke's end, entering the glide, m/s;
+    - `"glide_velocity"`: the reported velocity at the stroke's end, entering the glide, m/s;
     - `"efficiency"`: COM work / W (0 when W is not positive);
     - `"distance"`: d, m;
     - `"target_speed"`: -|v - target_speed|, v the speed the stroke (and its glide) hands
@@ -161,7 +161,10 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     ### Termination
     After `strokes` strokes. Each stroke but the last is followed by a passive glide under
     body drag (`glide_duration` s, or with `glide_action=True` the action's own glide),
-    whose end speed starts the next stroke. A `step` after the last stroke without a
+    whose end speed starts the next stroke. Strokes hand on the centre of mass's velocity
+    (`end_velocity`): under `readings.velocity_reference: body` the reported peak and glide
+    velocities are a point on the body's, which leads the COM while the legs swing aft, and
+    the frog glides, legs still, at the COM's. A `step` after the last stroke without a
     `reset` raises `gymnasium.error.ResetNeeded`.
     ### Truncation
     None (an episode is `strokes` steps long), unless `gym.make(..., max_episode_steps=N)`

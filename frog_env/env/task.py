@@ -193,7 +193,7 @@ class FrogSwimTask:
         return tuple(0.0 if name is None else summary[name] for name in self._outcome_fields)
 
     def outcomes(self, columns) -> np.ndarray:
-        """The rows (6, n) of `rules.StrokeOutcome` of simulated strokes' columns."""
+        """The rows (7, n) of `rules.StrokeOutcome` of simulated strokes' columns."""
         rows = np.zeros((len(self._outcome_fields), len(columns["peak_velocity"])))
         for k, name in enumerate(self._outcome_fields):
             if name is not None:

@@ -12,9 +12,14 @@ from typing import NamedTuple
 SUMMARY_FIELDS = {
     "peak_velocity": ("m/s", "largest body velocity in the stroke, located between samples"),
     "peak_velocity_time": ("s", "time of peak_velocity"),
-    "glide_velocity": ("m/s", "body velocity at the end of the stroke, entering the glide"),
+    "glide_velocity": ("m/s", "reported velocity at the end of the stroke, entering the glide"),
+    "end_velocity": (
+        "m/s",
+        "the COM's velocity at the end of the stroke: the whole frog's as it glides, the next "
+        "stroke's v0 (glide_velocity under readings.velocity_reference: com)",
+    ),
     "deceleration_pct": ("%", "100 (peak - glide) / peak; 0 when peak_velocity <= 0"),
-    "distance": ("m", "body displacement over the stroke"),
+    "distance": ("m", "the COM's displacement over the stroke"),
     "peak_thrust": ("N", "largest total thrust of both feet"),
     "peak_thrust_time": ("s", "time of peak_thrust"),
     "peak_thrust_time_frac": ("1", "peak_thrust_time / stroke duration"),

@@ -269,6 +269,7 @@ def _integrate_chunk(
             peak_v[j],
             peak_t[j],
             reported_v[steps, j],
+            velocity[steps, j],
             x[j],
             thrust[:, j],
             drag[:, j],

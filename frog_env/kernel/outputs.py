@@ -120,6 +120,7 @@ def write_summary(
     peak_v,
     peak_t,
     glide_v,
+    end_v,
     distance,
     thrust,
     drag,
@@ -137,6 +138,7 @@ def write_summary(
     dt_min, minus_thrust_min = sampled_extremum(thrust, k_min, -1.0, h)
     summary[i, SUMMARY.peak_velocity], summary[i, SUMMARY.peak_velocity_time] = peak_v, peak_t
     summary[i, SUMMARY.glide_velocity] = glide_v
+    summary[i, SUMMARY.end_velocity] = end_v
     summary[i, SUMMARY.deceleration_pct] = deceleration_pct(peak_v, glide_v)
     summary[i, SUMMARY.distance] = distance
     summary[i, SUMMARY.peak_thrust] = thrust_max
