@@ -129,14 +129,14 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
 
     | reward                        | grid optimum | at trans, rot, phase | reward_threshold |
     |-------------------------------|--------------|----------------------|------------------|
-    | `peak_velocity`               | 1.100 m/s    | 0.80, 60, -0.05      | 1.078            |
-    | `glide_velocity`              | 0.8141 m/s   | 0.80, 60, +0.35      | 0.7978           |
-    | `efficiency`                  | 0.3125       | 0.50, 60, -0.15      | 0.3062           |
-    | `distance`                    | 0.02901 m    | 0.80, 60, -0.15      | 0.02843          |
+    | `peak_velocity`               | 1.013 m/s    | 0.80, 60, -0.05      | 0.9927           |
+    | `glide_velocity`              | 0.6927 m/s   | 0.80, 60, +0.35      | 0.6788           |
+    | `efficiency`                  | 0.2872       | 0.475, 60, -0.15     | 0.2815           |
+    | `distance`                    | 0.02946 m    | 0.80, 60, -0.15      | 0.02887          |
     | `target_speed`                | 0 (met)      | a surface of strokes | -0.01 (2 % of it)|
-    | `cost_peak_velocity`          | 0.3597 m/s   | 0.15, 60, +0.40      | 0.3525           |
-    | `cost_glide_velocity`         | 0.3597 m/s   | 0.15, 60, +0.40      | 0.3525           |
-    | `power_limited_peak_velocity` | 0.8801 m/s   | 0.80, 60, +0.30      | 0.8625           |
+    | `cost_peak_velocity`          | 0.2768 m/s   | 0.15, 60, +0.40      | 0.2712           |
+    | `cost_glide_velocity`         | 0.2768 m/s   | 0.15, 60, +0.40      | 0.2712           |
+    | `power_limited_peak_velocity` | 0.7759 m/s   | 0.80, 56.25, +0.25   | 0.7604           |
 
     `economy` has no variant: its optimum is the grid's smallest stroke (economy grows
     without bound as the stroke vanishes); nor have the episode rewards, whose optimum
