@@ -10,9 +10,13 @@ from typing import NamedTuple
 
 # Per-stroke summaries: name -> (unit, meaning). The public list (frog_env.model re-exports it).
 SUMMARY_FIELDS = {
-    "peak_velocity": ("m/s", "largest body velocity in the stroke, located between samples"),
+    "peak_velocity": (
+        "m/s",
+        "largest velocity in the stroke, located between samples: the COM's, or a point on the "
+        "body's (readings.velocity_reference)",
+    ),
     "peak_velocity_time": ("s", "time of peak_velocity"),
-    "glide_velocity": ("m/s", "reported velocity at the end of the stroke, entering the glide"),
+    "glide_velocity": ("m/s", "velocity (as peak_velocity's) at the end of the stroke"),
     "end_velocity": (
         "m/s",
         "the COM's velocity at the end of the stroke: the whole frog's as it glides, the next "
