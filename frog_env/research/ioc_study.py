@@ -223,12 +223,13 @@ def identifiability(boot: dict) -> dict:
 
 
 def cyclic_speed(model: FrogModel, frog) -> float:
-    """The start speed at which the frog's mean stroke ends at the speed it began with (a
-    burst of such strokes without glides): the fastest start of a steady burst."""
+    """The start speed at which the frog's mean stroke ends (its COM's velocity) at the speed
+    it began with (a burst of such strokes without glides): the fastest start of a steady
+    burst."""
     from scipy.optimize import brentq
 
     def gain(v0):
-        return float(model.simulate(*frog.mean, v0, series=False, work=False).glide_velocity) - v0
+        return float(model.simulate(*frog.mean, v0, series=False, work=False).end_velocity) - v0
 
     return float(brentq(gain, 0.0, model.operating_range()["v0"][1], xtol=1e-6))
 
