@@ -67,7 +67,7 @@ def test_after_stroke_for_every_reward():
     rng = np.random.default_rng(9)
     for code in range(len(REWARD_NAMES)):
         for strokes_done in (0, 1, 2):
-            stroke = tuple(rng.uniform(0.05, 1.0, 6))
+            stroke = tuple(rng.uniform(0.05, 1.0, len(rules.StrokeOutcome._fields)))
             episode = tuple(rng.uniform(0.0, 1.0, 3))
             task = (3, code, 0.5, 0.3, 0.01, 0.2)
             glide_time = float(rng.uniform(0.0, 0.5))
