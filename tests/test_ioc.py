@@ -162,8 +162,8 @@ def test_added_mass_keeps_the_body_added_mass(model):
 def test_cyclic_start_ends_where_it_began(model):
     frog = live_frogs()[0]
     v = ioc_study.cyclic_speed(model, frog)
-    glide = model.simulate(*frog.mean, v, series=False, work=False).glide_velocity
-    assert 0.1 < v < 2.0 and float(glide) == pytest.approx(v, abs=1e-5)
+    end = model.simulate(*frog.mean, v, series=False, work=False).end_velocity
+    assert 0.1 < v < 2.0 and float(end) == pytest.approx(v, abs=1e-5)
 
 
 @pytest.fixture(scope="module")

@@ -73,7 +73,7 @@ def test_economy_is_distance_per_joint_work(model):
     env.reset(seed=0)
     _, r, _, _, info = env.step(np.array([1.0, 1.0, 0.0], np.float32))
     stroke = model.simulate(0.8, 60.0, 0.0)
-    _, glide_distance = glide_by_hand(model, float(stroke.glide_velocity), 0.2)
+    _, glide_distance = glide_by_hand(model, float(stroke.end_velocity), 0.2)
     assert r == pytest.approx(
         (float(stroke.distance) + glide_distance) / float(stroke.joint_work), rel=1e-9
     )
@@ -122,7 +122,7 @@ def test_episode_ratio_rewards_sum_to_the_episodes_ratio(model, reward):
         distance += float(res.distance)
         time += model.config.stroke.duration
         work += float(res.joint_work)
-        v = float(res.glide_velocity)
+        v = float(res.end_velocity)  # the COM glides on
         if k < strokes - 1:  # the last stroke ends the episode, without a glide
             v, glided = glide_by_hand(model, v, glide_time)
             distance, time = distance + glided, time + glide_time
