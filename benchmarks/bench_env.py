@@ -6,13 +6,20 @@
    steps/s of Swimmer. Skipped, with a message, when MuJoCo is not installed
    (`pip install -e ".[bench]"`).
 2. Vector env: `gym.make_vec(..., num_envs=1024, vectorization_mode="vector_entry_point")`;
-   its cost per env-step against the single env's. Target: at most 1/20.
+   its cost per env-step against the single env's. Target: at most 1/25 (1/15 with --busy).
 
-    python benchmarks/bench_env.py [--steps 20000] [--num-envs 1024]
+With `--busy N`, N single-threaded processes keep N cores busy for the whole run (an RL
+learner, a test run or a second experiment on the same machine). Target with one core busy
+on two: the vector env-step at most 1/15 of a single step; quiet, at most 1/25.
+
+    python benchmarks/bench_env.py [--steps 20000] [--num-envs 1024] [--busy N]
 """
 
 import argparse
+import contextlib
 import statistics
+import subprocess
+import sys
 import time
 
 import gymnasium as gym
@@ -41,11 +48,34 @@ def seconds_per_step(env, actions, rounds=5):
     return statistics.median(times)
 
 
+@contextlib.contextmanager
+def busy_cores(count: int):
+    """`count` processes spinning on a core each while the block runs."""
+    spin = [sys.executable, "-c", "while True: pass"]
+    processes = [subprocess.Popen(spin) for _ in range(count)]
+    try:
+        time.sleep(0.5 if count else 0.0)  # let them take their cores
+        yield
+    finally:
+        for process in processes:
+            process.kill()
+            process.wait()
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--num-envs", type=int, default=1024)
+    parser.add_argument("--busy", type=int, default=0, help="cores kept busy meanwhile")
     args = parser.parse_args()
+    if args.busy < 0:
+        parser.error(f"--busy must be >= 0 (got {args.busy})")
+    with busy_cores(args.busy):
+        measure(args)
+
+
+def measure(args):
+    print(f"{args.busy} other core(s) busy")
     rng = np.random.default_rng(0)
 
     frog = gym.make("FrogSwim-v0")
@@ -93,7 +123,8 @@ def main():
     print(
         f"vector env ({n} envs): {vec_s * 1e6:.2f} us per env-step = 1/{frog_single / vec_s:.1f} "
         f"of the single env's {frog_single * 1e6:.1f} us (medians of 7 interleaved rounds; "
-        f"per-round 1/{ratios[0]:.1f} to 1/{ratios[-1]:.1f})  (target <= 1/20)"
+        f"per-round 1/{ratios[0]:.1f} to 1/{ratios[-1]:.1f})  "
+        f"(target <= 1/{15 if args.busy else 25})"
     )
 
 

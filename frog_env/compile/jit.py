@@ -23,6 +23,12 @@ OPTIONS = dict(nogil=True, error_model="numpy")
 # strokes needs about 100 with shared parameters and over 200 with each stroke's own
 # (docs/numerics.md §3): LLVM's own option, set for the process before anything compiles.
 LLVM_OPTIONS = ("-vectorize-memory-check-threshold=1024",)
+# numba's OpenMP threading layer (the default where libgomp loads) spins its idle threads
+# at each barrier: where another process holds one of the cores, every batched call waits
+# for the thread it preempted, 10-15x slower on 2 cores. Passive waiting costs a wake-up per
+# call, a few microseconds against a 1024-stroke batch's milliseconds (docs/numerics.md §9).
+# Read by libgomp when numba launches its threads; a value the user set is kept.
+THREADING_ENVIRONMENT = {"OMP_WAIT_POLICY": "PASSIVE"}
 PACKAGE = __package__.partition(".")[0]  # frog_env: the modules whose dispatchers are made
 
 
@@ -90,6 +96,16 @@ def make_all() -> None:
             return
         _make_all()
         _MADE = True
+
+
+def thread_count() -> int:
+    """numba's thread count for a parallel call, its threads launched (on this first call)
+    under `THREADING_ENVIRONMENT`."""
+    for name, value in THREADING_ENVIRONMENT.items():
+        os.environ.setdefault(name, value)
+    import numba
+
+    return numba.get_num_threads()
 
 
 def _make_all() -> None:

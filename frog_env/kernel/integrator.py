@@ -17,7 +17,7 @@ import types
 import numpy as np
 
 from ..compile import precompiled
-from ..compile.jit import njit, prange
+from ..compile.jit import njit, prange, thread_count
 from ..physics.leg import LegParameters
 from . import work
 from .builds import hydrodynamics, kinematics
@@ -423,8 +423,6 @@ def integrate_strokes(
             with_work,
             1,
         )
-    import numba  # here, not at the top: a process the precompiled kernels serve needs none
-
     return _integrate_parallel(
         trans,
         rot,
@@ -437,5 +435,5 @@ def integrate_strokes(
         steps,
         keep_series,
         with_work,
-        numba.get_num_threads(),
+        thread_count(),
     )
