@@ -166,6 +166,10 @@ def disabled():
 
 def njit(func=None, **options):
     return func if func is not None else (lambda f: f)
+
+
+def thread_count():
+    return 1
 """
 
 RUN = """
