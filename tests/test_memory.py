@@ -26,11 +26,6 @@ else:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="frog_env/kernel/integrator.py allocates each chunk's scratch inside the prange, "
-    "where numba cannot raise the MemoryError: the fix belongs to the kernel (see its owner)",
-    strict=False,
-)
 @pytest.mark.parametrize("strokes, headroom_gb", [(2e6, 0.9), (4e6, 1.5)])
 def test_a_failed_allocation_in_the_threaded_kernel_is_a_memory_error(strokes, headroom_gb):
     out = subprocess.run(

@@ -423,17 +423,38 @@ def integrate_strokes(
             with_work,
             1,
         )
-    return _integrate_parallel(
-        trans,
-        rot,
-        phi,
-        v0,
-        p_values,
-        lp_values,
-        table,
-        leg_table,
-        steps,
-        keep_series,
-        with_work,
-        thread_count(),
-    )
+    threads = thread_count()
+    try:
+        return _integrate_parallel(
+            trans,
+            rot,
+            phi,
+            v0,
+            p_values,
+            lp_values,
+            table,
+            leg_table,
+            steps,
+            keep_series,
+            with_work,
+            threads,
+        )
+    except SystemError as exc:
+        # A chunk's scratch that fails to allocate inside the threads comes back as a
+        # SystemError whose chain holds the MemoryError; the result is discarded.
+        if not _caused_by_memory_error(exc):
+            raise
+        raise MemoryError(
+            f"out of memory integrating {trans.shape[0]} strokes on {threads} threads: "
+            f"simulate fewer at a time"
+        ) from exc
+
+
+def _caused_by_memory_error(exc: BaseException) -> bool:
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, MemoryError):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
