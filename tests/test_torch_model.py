@@ -11,17 +11,28 @@ torch = pytest.importorskip("torch")
 import frog_env  # noqa: E402
 from frog_env.model import SUMMARY_FIELDS  # noqa: E402
 from frog_env.research.sweeps import PAPER_STROKES, paper_strokes  # noqa: E402
-from frog_env.torch_model import load_torch_model  # noqa: E402
-from frog_env.torch_model.model import linear_width_moments, prescribed_foot, rk4_step  # noqa: E402
+from frog_env.torch_model import PARAMETERS, load_torch_model  # noqa: E402
+from frog_env.torch_model.dynamics import prescribed_foot, rk4_step  # noqa: E402
+from frog_env.torch_model.hydrodynamics import linear_width_moments  # noqa: E402
 
 torch.set_num_threads(1)
 READINGS = ("absolute", "net")  # readings.work (docs/model.md §5.5)
+# Every reading switch of the config, each against the shipped readings (docs/model.md).
+SWITCHES = {
+    "shipped": {},
+    "work net": {"readings": {"work": "net"}},
+    "widths full": {"readings": {"widths": "full"}},
+    "eq1_feet both_feet": {"readings": {"eq1_feet": "both_feet"}},
+    "segment_inertia paper": {"leg": {"segment_inertia": "paper"}},
+    "velocity_reference body": {"readings": {"velocity_reference": "body"}},
+}
+AGREEMENT = 1e-9  # relative to max(|kernel value|, 1e-3 x the field's largest |value|)
 
 
-@pytest.fixture(scope="module", params=READINGS)
+@pytest.fixture(scope="module", params=list(SWITCHES))
 def pair(request):
-    """The compiled model and the twin of one work reading."""
-    config = {"readings": {"work": request.param}}
+    """The compiled model and the twin under one reading switch."""
+    config = SWITCHES[request.param]
     return frog_env.load_model(config), load_torch_model(config)
 
 
@@ -30,10 +41,14 @@ def twin():
     return load_torch_model()
 
 
-def assert_agrees(expected, got, name, rel=1e-6, abs_=1e-9):
-    expected, got = np.asarray(expected), got.detach().numpy()
-    err = np.abs(expected - got)
-    bad = (err > abs_) & (err > rel * np.abs(expected))
+def assert_agrees(expected, got, name, rel=AGREEMENT, abs_=1e-15):
+    """Each value within rel of the kernel's, relative to the larger of |value| and 1e-3 of
+    the field's largest |value| over the batch (a field's near-zero values carry the
+    round-off of its large ones), or within abs_ (SI units: a field that is zero but for
+    round-off, such as the rotational added-mass impulse of a stroke without rotation)."""
+    expected, got = np.atleast_1d(expected), np.atleast_1d(got.detach().numpy())
+    scale = np.maximum(np.abs(expected), 1e-3 * np.abs(expected).max())
+    bad = np.abs(expected - got) > np.maximum(rel * scale, abs_)
     assert not bad.any(), (
         f"{name}: {bad.sum()} strokes disagree, e.g. kernel "
         f"{expected[bad][0]!r} torch {got[bad][0]!r}"
@@ -57,13 +72,31 @@ def test_every_summary_agrees_with_the_kernel_on_random_strokes(pair):
     got = twin.simulate(*(torch.tensor(x) for x in strokes))
     for name in SUMMARY_FIELDS:
         assert_agrees(expected[name], got[name], name)
+    without_work = twin.simulate(*(torch.tensor(x) for x in strokes), work=False)
+    assert "joint_work" not in without_work
+    for name in ("peak_velocity", "glide_velocity", "distance", "impulse_drag"):
+        assert_agrees(expected[name], without_work[name], name)
+
+
+def test_the_body_reading_moves_the_reported_velocity_only():
+    """readings.velocity_reference: body reports v - P_legs / m (§4.5): the peak and glide
+    velocity change, the COM's distance, thrust and work do not. The legs swing aft
+    relative to the body through the stroke (P_legs < 0), so the body point runs ahead of
+    the COM: a higher peak and glide velocity."""
+    strokes = [torch.tensor(x) for x in random_strokes(50, seed=5)]
+    com = load_torch_model().simulate(*strokes)
+    body = load_torch_model(SWITCHES["velocity_reference body"]).simulate(*strokes)
+    for name in ("distance", "impulse_total", "peak_thrust", "joint_work"):
+        torch.testing.assert_close(com[name], body[name], rtol=1e-14, atol=0.0)
+    assert (body.peak_velocity > com.peak_velocity).all()
+    assert (body.glide_velocity > com.glide_velocity).all()
 
 
 def test_every_summary_agrees_with_the_kernel_on_the_paper_strokes(pair):
     model, twin = pair
     names, expected = paper_strokes(model)
     s = model.config.stroke
-    fractions = torch.tensor([PAPER_STROKES[n] for n in names])
+    fractions = torch.tensor([PAPER_STROKES[n] for n in names], dtype=torch.float64)
     got = twin.simulate(
         fractions[:, 0] * s.max_translational_velocity, fractions[:, 1] * s.max_rotational_velocity
     )
@@ -272,3 +305,80 @@ def test_runs_on_cuda(twin):
     assert on_gpu.peak_velocity.item() == pytest.approx(
         twin.simulate(0.6, 40.0).peak_velocity.item(), rel=1e-12
     )
+
+
+def drawn_parameters(twin, n, seed):
+    """Per-stroke values of every parameter of PARAMETERS, each within 10 % of the shipped
+    value (the ankle's start positions within 1 mm), and the config overrides of each."""
+    rng = np.random.default_rng(seed)
+    values = {}
+    for key in PARAMETERS:
+        shipped = float(twin.params[key])
+        values[key] = (
+            shipped + 1e-3 * rng.uniform(-1, 1, n)
+            if key.startswith("leg.ankle_start")
+            else shipped * rng.uniform(0.9, 1.1, n)
+        )
+    overrides = []
+    for i in range(n):
+        override = {}
+        for key, v in values.items():
+            section, field = key.split(".")
+            override.setdefault(section, {})[field] = float(v[i])
+        overrides.append(override)
+    return values, overrides
+
+
+@pytest.mark.parametrize("switch", ["shipped", "velocity_reference body"])
+def test_per_stroke_parameters_agree_with_a_model_built_for_each_stroke(switch):
+    """simulate(params=...) with every parameter drawn per stroke, against the compiled
+    model configured with each stroke's own values."""
+    twin = load_torch_model(SWITCHES[switch])
+    n = 8
+    values, overrides = drawn_parameters(twin, n, seed=7)
+    trans, rot, phase, v0 = random_strokes(n, seed=8)
+    trans = 0.7 * trans  # within reach of every drawn leg
+    got = twin.simulate(
+        trans, rot, phase, v0, params={k: torch.tensor(v) for k, v in values.items()}
+    )
+    for i, override in enumerate(overrides):
+        model = frog_env.load_model(frog_env.config.load_config(override, base=twin.config))
+        expected = model.simulate(trans[i], rot[i], phase[i], v0[i], series=False)
+        for name in SUMMARY_FIELDS:
+            e, g = float(expected[name]), got[name][i].item()
+            assert g == pytest.approx(e, rel=AGREEMENT, abs=1e-15), (i, name)
+    assert got.t.shape == (n, twin.steps + 1)  # the per-stroke duration's own time grid
+    assert got.t[:, -1].numpy() == pytest.approx(values["stroke.duration"], rel=1e-14)
+
+
+def test_per_stroke_parameters_broadcast_and_differentiate(twin):
+    """A parameter given per stroke broadcasts with the strokes; its gradient, per stroke,
+    sums to the gradient with respect to the shared parameter."""
+    length = twin.params["foot.length"].detach() * torch.tensor(
+        [0.95, 1.0, 1.05], dtype=torch.float64
+    )
+    length.requires_grad_()
+    res = twin.simulate(
+        torch.tensor([[0.3], [0.6]], dtype=torch.float64), 40.0, params={"foot.length": length}
+    )
+    assert res.peak_velocity.shape == (2, 3)
+    one = twin.simulate(0.6, 40.0, params={"foot.length": length[2].item()})
+    assert res.peak_velocity[1, 2].item() == pytest.approx(one.peak_velocity.item(), rel=1e-14)
+    (per_stroke,) = torch.autograd.grad(res.peak_velocity[:, 1].sum(), length)
+    assert per_stroke[0] == 0.0 and per_stroke[2] == 0.0
+    shared = load_torch_model()
+    shared.params["foot.length"].requires_grad_()
+    both = shared.simulate(torch.tensor([0.3, 0.6], dtype=torch.float64), 40.0)
+    (expected,) = torch.autograd.grad(both.peak_velocity.sum(), shared.params["foot.length"])
+    assert per_stroke[1].item() == pytest.approx(expected.item(), rel=1e-12)
+
+
+def test_bad_per_stroke_parameters_get_one_line_errors(twin):
+    with pytest.raises(ValueError, match=r"foot\.length must be > 0 \(got -0\.01\) at stroke 1"):
+        twin.simulate(0.5, 30.0, params={"foot.length": np.array([0.03, -0.01])})
+    with pytest.raises(ValueError, match=r"body\.mass must be finite .* at stroke 0"):
+        twin.simulate(0.5, 30.0, params={"body.mass": float("nan")})
+    with pytest.raises(ValueError, match="'foot.width' is not a parameter"):
+        twin.simulate(0.5, 30.0, params={"foot.width": 0.01})
+    with pytest.raises(ValueError, match="do not broadcast"):
+        twin.simulate(torch.zeros(2), 30.0, params={"body.mass": torch.ones(3)})
