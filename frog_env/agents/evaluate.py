@@ -81,9 +81,7 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
         "ratio": learned_return / optimum["reward"] if optimum["reward"] else None,
         "frogs": frogs,
     }
-    gradient = gradient_optimum_stroke(task, env_kwargs)
-    if gradient is not None:
-        result["gradient_optimum"] = gradient
+    result["gradient_optimum"] = gradient_optimum_stroke(task)
     if result["strokes_per_episode"] > 1:
         # The grid optimum is the best constant stroke; a policy may do better by reacting to
         # its speed (for negative rewards "better" is a ratio below 1: report the gain).
@@ -94,19 +92,15 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
     return result
 
 
-def gradient_optimum_stroke(task, env_kwargs: dict) -> dict | None:
-    """The torch twin's gradient-ascent optimum (frog_env.research.optimize) of a one-stroke
-    episode from rest, as a stroke with its reward; None for other episodes and rewards."""
-    from frog_env.research.optimize import REWARDS, gradient_optimum
+def gradient_optimum_stroke(task) -> dict:
+    """The best constant stroke (and glide) of the run's episode by Newton steps on the
+    compiled model (frog_env.research.optimize.episode_optimum), unconfined to the grid."""
+    from frog_env.research.optimize import episode_optimum
 
-    reward = env_kwargs.get("reward", "peak_velocity")
-    from_rest = env_kwargs.get("start_speed", 0.0) == 0.0
-    if task.strokes_per_episode != 1 or not from_rest or reward not in REWARDS:
-        return None
-    found = gradient_optimum(reward, task.model.config, env_kwargs.get("fixed_phase"))
+    found = episode_optimum(task)
     return {
         **found["stroke"],
-        "reward": found["compiled_reward_value"],
+        "reward": found["reward"],
         "evaluations": found["evaluations"],
         "seconds": found["seconds"],
     }
@@ -192,7 +186,7 @@ def evaluation_markdown(r: dict) -> str:
     lines.append(row("grid optimum (best constant stroke)", r["optimum"], opt))
     if "gradient_optimum" in r:
         g = r["gradient_optimum"]
-        lines.append(row("gradient optimum (torch twin, frogswim optimize)", g, g["reward"]))
+        lines.append(row("gradient optimum (Newton steps, frogswim optimize)", g, g["reward"]))
     for f in r["frogs"]:
         lines.append(row(f"live frog {f['frog']} (mean stroke)", f, f["reward"]))
     lines += [

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import sys
 import textwrap
 from pathlib import Path
 
@@ -31,6 +32,7 @@ SERIES_COLUMNS = (
 
 
 IMPULSE_PARTS = ("total", "translational", "rotational", "drag", "added_mass")
+GRID = (33, 33, 21)  # the exhaustive grid of trans x rot x phase that optimize compares with
 
 
 class UsageError(Exception):
@@ -211,25 +213,65 @@ def cmd_evaluate(args) -> None:
 
 
 def cmd_sensitivity(args) -> None:
+    from tqdm import tqdm
+
     from ..research import sensitivity
 
     strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
     if args.draws == 1 or args.draws < 0:
         raise UsageError(f"--draws must be 0 (no C_D check) or >= 2 (got {args.draws})")
-    table = sensitivity.sensitivity_table(
-        args.config, strokes, cd_check=args.draws > 0, draws=args.draws
-    )
+    stages = 2 if args.draws > 0 else 1
+    with tqdm(total=stages, unit="stage", disable=not shows_progress(args)) as bar:
+        started = []
+
+        def progress(stage):
+            if started:  # the stage before is done
+                bar.update()
+            started.append(stage)
+            bar.set_description(stage)
+
+        table = sensitivity.sensitivity_table(
+            args.config, strokes, cd_check=args.draws > 0, draws=args.draws, progress=progress
+        )
+        bar.update(bar.total - bar.n)
     if args.out:
         io.write_json(Path(args.out) / "sensitivity.json", table)
         sensitivity.sensitivity_figure(table, Path(args.out) / "sensitivity.png")
     print(io.json_text(table) if args.json else sensitivity.sensitivity_text(table))
 
 
+def shows_progress(args) -> bool:
+    """Progress on a terminal, unless --quiet."""
+    return not getattr(args, "quiet", False) and sys.stdout.isatty()
+
+
 def cmd_optimize(args) -> None:
+    import gymnasium as gym
+    from tqdm import tqdm
+
     from ..research import optimize
 
-    result = optimize.optimize(args.reward, args.config, args.fixed_phase, args.starts)
-    print(io.json_text(result) if args.json else optimize.optimize_text(result))
+    env = gym.make(
+        "FrogSwim-v0", reward=args.reward, config=args.config, fixed_phase=args.fixed_phase
+    )
+    with tqdm(
+        total=optimize.MAX_ITERATIONS,
+        desc="optimize",
+        unit="step",
+        disable=not shows_progress(args),
+    ) as bar:
+
+        def progress(iteration, best):
+            bar.update(iteration - bar.n)
+            bar.set_postfix(best=f"{best:.6g}")
+
+        result = optimize.episode_optimum(
+            env.unwrapped, starts=args.starts, grid=GRID, progress=progress
+        )
+    result["reward_name"] = args.reward
+    phase = "free" if args.fixed_phase is None else f"fixed at {args.fixed_phase:g}"
+    heading = f"reward {args.reward} (one stroke from rest; phase {phase})"
+    print(io.json_text(result) if args.json else optimize.optimum_text(result, heading))
 
 
 def config_summary(path: Path, width: int = 90) -> str:

@@ -153,19 +153,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.add_argument("--out", help="write sensitivity.json and sensitivity.png here")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=commands.cmd_sensitivity, extras=("agents",))
 
-    p = sub.add_parser("optimize", help="gradient-ascent optimal stroke vs the grid (torch)")
+    p = sub.add_parser("optimize", help="the optimal stroke by Newton steps vs the exhaustive grid")
     _add_config_argument(p)
     p.add_argument(
-        "--reward", required=True, help="peak_velocity, glide_velocity, efficiency or distance"
+        "--reward", required=True, help="any reward of FrogSwim-v0 (one stroke from rest)"
     )
     p.add_argument(
         "--fixed-phase", type=float, help="hold the phase (default: free in [-0.5, 0.5])"
     )
-    p.add_argument("--starts", type=_at_least(1), default=8, help="batched starting strokes")
+    p.add_argument(
+        "--starts", type=_at_least(1), default=8, help="starts: the best local maxima of a grid"
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.set_defaults(func=commands.cmd_optimize, extras=("agents",))
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=commands.cmd_optimize)
 
     p = sub.add_parser("warmup", help="compile every kernel into the cache (once per install)")
     p.set_defaults(func=commands.cmd_warmup)

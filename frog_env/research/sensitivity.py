@@ -2,8 +2,9 @@
 
 The elasticity of an output y to a parameter p is d ln y / d ln p = (p / y) dy/dp: the
 percentage change of y per percent change of p, comparable across parameters of any unit.
-One forward pass of the torch twin per set of strokes, one backward pass per output and
-stroke, give every parameter's elasticity at once (docs/torch_model.md).
+Every parameter is given per stroke (`TorchFrogModel.simulate(params=...)`), so one forward
+pass of the torch twin over all strokes and one backward pass batched over the outputs give
+every stroke's derivative with respect to every parameter at once (docs/torch_model.md).
 
     table = sensitivity_table()          # the paper's four strokes
     table["strokes"]["pure_rotation"]["elasticity"]["glide_velocity"]["foot.length"]
@@ -12,7 +13,7 @@ stroke, give every parameter's elasticity at once (docs/torch_model.md).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from frog_env.research.sweeps import PAPER_STROKES
 from ..torch_model.model import PARAMETERS, load_torch_model
 
 OUTPUTS = ("peak_velocity", "glide_velocity", "distance", "com_work", "joint_work", "efficiency")
+CD_OUTPUTS = ("peak_velocity", "impulse_drag")  # what the C_D check compares
 # The paper's C_D study (docs/model.md §6): C_D ~ U(1.1, 2.0).
 CD_LOW, CD_HIGH = 1.1, 2.0
 
@@ -60,30 +62,47 @@ def select_strokes(
     return {"stroke": (float(trans), float(rot), float(phase))}
 
 
-def derivatives(model, strokes: Mapping[str, tuple[float, float, float]], outputs=OUTPUTS):
-    """(values, gradients): y and dy/dp of each output for each stroke, from rest, for every
-    parameter of PARAMETERS; nested dicts stroke -> output -> (parameter ->) float."""
-    for key in PARAMETERS:
-        model.params[key] = model.params[key].detach().requires_grad_()
-    names = list(strokes)
-    trans, rot, phase = (
-        torch.tensor([strokes[n][i] for n in names], dtype=model.dtype, device=model.device)
-        for i in range(3)
+def stroke_derivatives(model, trans, rot, phase, params=None, outputs=OUTPUTS):
+    """(values, gradients) of `outputs` for n strokes from rest, every parameter of
+    PARAMETERS given per stroke (`params` over the model's own): values (outputs, n) and
+    gradients (outputs, parameters, n), dy_i/dp_i of each stroke i, from one forward pass
+    and one backward pass batched over the outputs."""
+    n = len(trans)
+    given = {k: torch.as_tensor(v, dtype=model.dtype) for k, v in (params or {}).items()}
+    per_stroke = {
+        key: given.get(key, model.params[key].detach()).expand(n).clone().requires_grad_()
+        for key in PARAMETERS
+    }
+    res = model.simulate(
+        *(torch.as_tensor(x, dtype=model.dtype) for x in (trans, rot, phase)), params=per_stroke
     )
-    res = model.simulate(trans, rot, phase)
-    wrt = [model.params[k] for k in PARAMETERS]
-    values, grads = {}, {}
-    for i, name in enumerate(names):
-        values[name], grads[name] = {}, {}
-        for out in outputs:
-            g = torch.autograd.grad(res[out][i], wrt, retain_graph=True, allow_unused=True)
-            values[name][out] = float(res[out][i].detach())
-            grads[name][out] = {
-                k: 0.0 if gk is None else float(gk) for k, gk in zip(PARAMETERS, g, strict=True)
+    values = torch.stack([res[out] for out in outputs])
+    # One backward pass per output, batched: output j's seed selects row j of `values`.
+    seeds = torch.eye(len(outputs), dtype=model.dtype)[:, :, None].expand(-1, -1, n)
+    grads = torch.autograd.grad(
+        values, list(per_stroke.values()), seeds, is_grads_batched=True, allow_unused=True
+    )
+    grads = [torch.zeros(len(outputs), n) if g is None else g for g in grads]
+    return values.detach().numpy(), torch.stack(grads, 1).numpy()
+
+
+def derivatives(model, strokes: Mapping, outputs=OUTPUTS, params: Mapping | None = None):
+    """(values, gradients): y and dy/dp of each output for each stroke, from rest, for every
+    parameter of PARAMETERS (`params`: per-stroke values, in the order of `strokes`); nested
+    dicts stroke -> output -> (parameter ->) float."""
+    names = list(strokes)
+    columns = np.array([strokes[name] for name in names]).T
+    values, grads = stroke_derivatives(model, *columns, params=params, outputs=outputs)
+    return (
+        {n: {o: float(values[j, i]) for j, o in enumerate(outputs)} for i, n in enumerate(names)},
+        {
+            n: {
+                o: {k: float(grads[j, m, i]) for m, k in enumerate(PARAMETERS)}
+                for j, o in enumerate(outputs)
             }
-    for key in PARAMETERS:
-        model.params[key] = model.params[key].detach()
-    return values, grads
+            for i, n in enumerate(names)
+        },
+    )
 
 
 def elasticity(value: float, slope: float, parameter: float) -> float | None:
@@ -93,31 +112,46 @@ def elasticity(value: float, slope: float, parameter: float) -> float | None:
     return parameter * slope / value
 
 
-def drag_coefficient_check(
-    config: Config, draws: int = 500, seed: int = 0, sampled: dict | None = None
-) -> dict[str, Any]:
-    """The paper's C_D Monte-Carlo study (frog_env.research.sweeps.drag_coefficient_sensitivity: the
-    compiled model, C_D ~ U(low, high), by default U(1.1, 2.0)) against its linearisation:
-    s.d. of y is about |dy/dC_D| (high - low) / sqrt(12), dy/dC_D by autograd at the range's
-    midpoint. `sampled`: the study's result if already run (its draws are then reused)."""
+def drag_coefficient_sampled(config: Config, draws: int = 500, seed: int = 0) -> dict[str, Any]:
+    """The paper's C_D Monte-Carlo study through the compiled model
+    (frog_env.research.sweeps.drag_coefficient_sensitivity), C_D ~ U(CD_LOW, CD_HIGH)."""
     import frog_env
     from frog_env.research.sweeps import drag_coefficient_sensitivity
 
+    return drag_coefficient_sensitivity(
+        frog_env.load_model(config), draws=draws, low=CD_LOW, high=CD_HIGH, seed=seed
+    )
+
+
+def drag_coefficient_check(
+    config: Config,
+    draws: int = 500,
+    seed: int = 0,
+    sampled: dict | None = None,
+    slopes: Mapping | None = None,
+) -> dict[str, Any]:
+    """The paper's C_D Monte-Carlo study (`drag_coefficient_sampled`, or `sampled`, its
+    result if already run) against its linearisation: s.d. of y is about
+    |dy/dC_D| (high - low) / sqrt(12), dy/dC_D by autograd at the range's midpoint
+    (`slopes`: stroke -> output -> dy/dC_D there, if already computed)."""
     if sampled is None:
-        sampled = drag_coefficient_sensitivity(
-            frog_env.load_model(config), draws=draws, low=CD_LOW, high=CD_HIGH, seed=seed
-        )
+        sampled = drag_coefficient_sampled(config, draws, seed)
     low, high = sampled["_draws"]["low"], sampled["_draws"]["high"]
-    mid = 0.5 * (low + high)
-    model = load_torch_model(load_config({"foot": {"drag_coefficient": mid}}, base=config))
     strokes = paper_stroke_inputs(config)
-    _, grads = derivatives(model, strokes, outputs=("peak_velocity", "impulse_drag"))
+    if slopes is None:
+        mid = 0.5 * (low + high)
+        model = load_torch_model(load_config({"foot": {"drag_coefficient": mid}}, base=config))
+        _, grads = derivatives(model, strokes, outputs=CD_OUTPUTS)
+        slopes = {
+            name: {out: grads[name][out]["foot.drag_coefficient"] for out in CD_OUTPUTS}
+            for name in strokes
+        }
     uniform_sd = (high - low) / math.sqrt(12.0)
     out = {}
     for name in strokes:
         out[name] = {}
-        for field, key in (("peak_velocity", "peak_velocity"), ("impulse_drag", "drag_impulse")):
-            linear = abs(grads[name][field]["foot.drag_coefficient"]) * uniform_sd
+        for field, key in zip(CD_OUTPUTS, ("peak_velocity", "drag_impulse"), strict=True):
+            linear = abs(slopes[name][field]) * uniform_sd
             sd = sampled[name][key]["sd"]
             out[name][field] = {
                 "linearised_sd": linear,
@@ -134,15 +168,36 @@ def sensitivity_table(
     cd_check: bool = True,
     draws: int = 500,
     sampled: dict | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Elasticities d ln y / d ln p of OUTPUTS for every parameter, per stroke (default: the
     paper's four, from rest), and the C_D check (`sampled`: the result of
-    frog_env.research.sweeps.drag_coefficient_sensitivity, if already run); a JSON-ready dict."""
+    `drag_coefficient_sampled`, if already run); a JSON-ready dict. The table's strokes and
+    the check's (the paper's four at the midpoint of the C_D range) are differentiated
+    together, in one forward and one backward pass of the twin. `progress(stage)` is called
+    as each stage starts."""
     config = load_config(config)
     strokes = dict(strokes) if strokes is not None else paper_stroke_inputs(config)
     model = load_torch_model(config)
     parameters = {k: float(model.params[k]) for k in PARAMETERS}
-    values, grads = derivatives(model, strokes)
+    say = progress or (lambda stage: None)
+    combined = {("table", name): stroke for name, stroke in strokes.items()}
+    drag_coefficients = [parameters["foot.drag_coefficient"]] * len(strokes)
+    if cd_check:
+        say(f"C_D study: {draws} draws x 4 strokes through the compiled model")
+        if sampled is None:
+            sampled = drag_coefficient_sampled(config, draws)
+        mid = 0.5 * (sampled["_draws"]["low"] + sampled["_draws"]["high"])
+        paper = paper_stroke_inputs(config)
+        combined.update({("check", name): stroke for name, stroke in paper.items()})
+        drag_coefficients += [mid] * len(paper)
+    say(f"derivatives: {len(combined)} strokes, {len(PARAMETERS)} parameters (torch twin)")
+    values, grads = derivatives(
+        model,
+        combined,
+        outputs=OUTPUTS + CD_OUTPUTS[1:],
+        params={"foot.drag_coefficient": drag_coefficients},
+    )
     table = {
         "outputs": list(OUTPUTS),
         "parameters": parameters,
@@ -150,21 +205,24 @@ def sensitivity_table(
         "strokes": {},
     }
     for name, stroke in strokes.items():
+        value = {out: values["table", name][out] for out in OUTPUTS}
+        grad = {out: grads["table", name][out] for out in OUTPUTS}
         table["strokes"][name] = {
             "stroke": dict(zip(("trans", "rot", "phase"), stroke, strict=True)),
-            "values": values[name],
-            "derivative": grads[name],  # dy/dp, for the parameters at 0 (elasticity 0)
+            "values": value,
+            "derivative": grad,  # dy/dp, for the parameters at 0 (elasticity 0)
             "elasticity": {
-                out: {
-                    k: elasticity(values[name][out], grads[name][out][k], parameters[k])
-                    for k in PARAMETERS
-                }
+                out: {k: elasticity(value[out], grad[out][k], parameters[k]) for k in PARAMETERS}
                 for out in OUTPUTS
             },
         }
     if cd_check:
+        slopes = {
+            name: {out: grads["check", name][out]["foot.drag_coefficient"] for out in CD_OUTPUTS}
+            for name in paper
+        }
         table["drag_coefficient_check"] = drag_coefficient_check(
-            config, draws=draws, sampled=sampled
+            config, sampled=sampled, slopes=slopes
         )
     return table
 
