@@ -228,20 +228,20 @@ def maximize(
 def stroke_names(env) -> tuple[str, ...]:
     """The variables of a FrogSwim-v0 env's constant stroke: trans, rot, phase (unless
     fixed) and glide (with the glide action)."""
-    names = ("trans", "rot") + (("phase",) if env.fixed_phase is None else ())
-    return names + (("glide",) if env.action_space.shape[-1] == 4 else ())
+    names = ("trans", "rot") + (("phase",) if env.options.fixed_phase is None else ())
+    return names + (("glide",) if env.options.glide_action else ())
 
 
 def stroke_box(env) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) of `stroke_names(env)` in physical units: the env's action box."""
-    stroke = env.model.config.stroke
+    stroke, options = env.model.config.stroke, env.options
     low, high = [0.0, 0.0], [stroke.max_translational_velocity, stroke.max_rotational_velocity]
-    if env.fixed_phase is None:
+    if options.fixed_phase is None:
         low.append(-PHASE_RANGE)
         high.append(PHASE_RANGE)
-    if env.action_space.shape[-1] == 4:  # the longest glide, by the env's own mapping
+    if options.glide_action:
         low.append(0.0)
-        high.append(float(env.action_to_stroke(np.ones(4))[-1]))
+        high.append(options.max_glide)
     return np.array(low), np.array(high)
 
 
