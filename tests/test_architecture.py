@@ -17,7 +17,7 @@ ALLOWED = {
     "physics": {"physics"},
     "kernel": {"kernel", "compile", "physics"},
     "face": {"face", "config", "kernel", "physics", "compile"},
-    "env": {"env", "face", "config", "compile"},
+    "env": {"env", "face", "config", "compile", "torch_model"},  # torch_model: env.tensor only
     "torch_model": {"torch_model", "config"},
     "research": {"research", "face", "config", "torch_model"},
     "agents": {"agents", "face", "config", "env", "research"},

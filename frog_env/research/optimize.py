@@ -136,12 +136,15 @@ def maximize(
     starts: int = 8,
     grid: int = 9,
     progress: Callable[[int, float], None] | None = None,
+    initial=None,
 ) -> dict[str, Any]:
     """The maximum of `objective` over the box [low, high] (see the module doc). Returns the
     best point evaluated, `x` (where the Newton steps end, or a point of a stencil around
     them that is higher still), its `value`, the `evaluations` (points simulated), `iterations`,
     `starts` used, `seconds`, and `trace`: (seconds, evaluations, best value so far) after
-    each call. `progress(iteration, best)` is called after each Newton iteration."""
+    each call. `progress(iteration, best)` is called after each Newton iteration.
+    `initial` (k, d): start from these points instead of a grid's maxima (for many
+    variables, where no grid is affordable)."""
     starts = check_starts(starts)
     low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
     span, d = high - low, len(low)
@@ -163,12 +166,15 @@ def maximize(
     # 1. Starts: the best local maxima of a coarse grid (a point no lower than its neighbours).
     from scipy.ndimage import maximum_filter
 
-    unit_grid, sizes = grid_points(np.zeros(d), np.ones(d), grid)
-    coarse = evaluate(unit_grid)
-    shaped = coarse.reshape(sizes)
-    peaks = np.flatnonzero(shaped == maximum_filter(shaped, size=3, mode="nearest"))
-    chosen = peaks[np.argsort(-coarse[peaks], kind="stable")][:starts]
-    u = unit_grid[chosen]
+    if initial is None:
+        unit_grid, sizes = grid_points(np.zeros(d), np.ones(d), grid)
+        coarse = evaluate(unit_grid)
+        shaped = coarse.reshape(sizes)
+        peaks = np.flatnonzero(shaped == maximum_filter(shaped, size=3, mode="nearest"))
+        chosen = peaks[np.argsort(-coarse[peaks], kind="stable")][:starts]
+        u = unit_grid[chosen]
+    else:
+        u = np.clip((np.atleast_2d(initial) - low) / span, 0.0, 1.0)
 
     # 2. Trust-region Newton from every start at once.
     stencil = _stencil(d, STEP)

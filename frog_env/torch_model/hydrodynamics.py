@@ -26,8 +26,11 @@ def linear_width_moments(v_n, omega, base, slope, length, powers_of_r, power):
             slope * omega * omega,
         )
 
-    def antiderivative(r, k):  # int_0^r sum_j coeffs_j r^(j + k) dr
-        return sum(cj * r ** (j + k + 1) / (j + k + 1) for j, cj in enumerate(coeffs))
+    def antiderivative(r, k):  # int_0^r sum_j coeffs_j r^(j + k) dr, by Horner's rule
+        inner = coeffs[-1] / (len(coeffs) + k)
+        for j in range(len(coeffs) - 2, -1, -1):
+            inner = inner * r + coeffs[j] / (j + k + 1)
+        return inner * r ** (k + 1)
 
     safe_omega = torch.where(omega == 0.0, torch.ones_like(omega), omega)
     r_star = torch.where(omega == 0.0, torch.zeros_like(v_n), -v_n / safe_omega)
