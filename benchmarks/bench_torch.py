@@ -1,23 +1,31 @@
-"""The torch twin against the compiled kernel, and gradient ascent against PPO, in one run.
+"""The torch twin and the gradient tools, in one run.
 
 0. Agreement: the largest difference between the twin's and the compiled model's summaries
-   over 1000 random strokes of the whole box (phase in [-1, 1], v0 in [-0.3, 1.2] m/s),
-   relative to max(|compiled value|, 1e-3 x the field's largest |value|).
-1. Strokes/s of `TorchFrogModel.simulate` (no gradients, float64, CPU) and of the compiled
-   `FrogModel.simulate` (series=False, work included), at batch 1 and 1089; the ratio.
-2. Wall time of `frogswim optimize --reward R` until its best stroke first reaches 98 % of
-   the grid optimum (and to its end, >= 0.999 of it), against PPO's training time until its
-   deterministic stroke first reaches 98 % of the grid optimum (the shipped config
-   configs/ppo_R.yaml, evaluated every 2048 timesteps, evaluation time not counted), for
-   peak_velocity.
+   over 1000 random strokes of the whole box (phase in [-1, 1], v0 in [-0.3, 1.2] m/s), under
+   every reading switch, relative to max(|compiled value|, 1e-3 x the field's largest
+   |value|).
+1. Strokes/s of `TorchFrogModel.simulate` (no gradients, float64, on --device) and of the
+   compiled `FrogModel.simulate` (series=False, work included), at batch 1 and 1089.
+2. Env-steps/s of the tensor env (frog_env.env.tensor, on --device) and of the compiled
+   vector env, at 1, 256 and 4096 envs (sprint's 5-stroke episodes, random actions).
+3. The commands' wall time, each in a fresh process, as a user runs them (start-up, imports
+   and compiled-code loads included): `frogswim optimize --reward R` for every reward of a
+   one-stroke episode (target <= 3 s, and >= 0.999 of the grid optimum), `frogswim
+   sensitivity` (<= 5 s), `frogswim evaluate` of a short PPO run (<= 20 s). The machine's
+   load average is printed beside them.
 
-Each pair is timed alternately, medians reported (the machine's load hits both alike).
+Each pair of 1-2 is timed alternately, medians reported (the machine's load hits both).
 
-    python benchmarks/bench_torch.py [--threads 1] [--rounds 2] [--ppo-timesteps 40960] [--no-ppo]
+    python benchmarks/bench_torch.py [--device cuda] [--no-commands] [--repeats 5]
 """
 
 import argparse
+import functools
 import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -25,53 +33,52 @@ import numpy as np
 import torch
 
 import frog_env
-from frog_env.research.optimize import gradient_optimum, grid_optimum
+from frog_env.env import FrogSwimVectorEnv
+from frog_env.env.rewards import REWARDS
+from frog_env.env.tensor import TensorFrogSwimEnv
+from frog_env.model import SUMMARY_FIELDS
 from frog_env.torch_model import load_torch_model
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+SWITCHES = {
+    "shipped": {},
+    "work net": {"readings": {"work": "net"}},
+    "widths full": {"readings": {"widths": "full"}},
+    "eq1_feet both_feet": {"readings": {"eq1_feet": "both_feet"}},
+    "segment_inertia paper": {"leg": {"segment_inertia": "paper"}},
+    "velocity_reference body": {"readings": {"velocity_reference": "body"}},
+}
+SPRINT = dict(reward="target_speed", strokes=5, glide_duration=0.1)
 
 
-def seconds(run, *strokes):
-    start = time.perf_counter()
-    run(*strokes)
-    return time.perf_counter() - start
+def alternate(runs, repeats, n):
+    """Per second of each of `runs` (name -> function of no arguments doing n items), the
+    runs timed alternately, medians of `repeats`."""
+    times = {name: [] for name in runs}
+    for run in runs.values():
+        run()  # compile and warm up
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            run()
+            times[name].append(time.perf_counter() - start)
+    return {name: n / float(np.median(t)) for name, t in times.items()}
 
 
-def run_compiled(model, *strokes):
-    model.simulate(*strokes, series=False)
-
-
-def run_torch(model, *strokes):
+def twin_strokes(twin, tensors):
     with torch.no_grad():
-        model.simulate(*strokes)
+        twin.simulate(*tensors)
+    if tensors[0].device.type == "cuda":
+        torch.cuda.synchronize()
 
 
-def speed(repeats):
-    """Median strokes/s of each, the two timed alternately (the machine's load hits both)."""
-    rng = np.random.default_rng(0)
-    compiled, twin = frog_env.load_model(), load_torch_model()
-    out = {}
-    for n in (1, 1089):
-        trans, rot, phase = rng.uniform(0, 0.8, n), rng.uniform(0, 60, n), rng.uniform(-0.5, 0.5, n)
-        tensors = tuple(torch.tensor(x) for x in (trans, rot, phase))
-        run_compiled(compiled, trans, rot, phase)  # compile and warm up
-        times = {"compiled": [], "torch": []}
-        for _ in range(repeats):
-            times["compiled"].append(seconds(run_compiled, compiled, trans, rot, phase))
-            times["torch"].append(seconds(run_torch, twin, *tensors))
-        rate = {k: n / float(np.median(v)) for k, v in times.items()}
-        out[n] = {**rate, "torch_over_compiled": rate["torch"] / rate["compiled"]}
-        print(
-            f"batch {n:>5}: compiled {rate['compiled']:12.0f} strokes/s, torch "
-            f"{rate['torch']:10.0f} strokes/s, torch / compiled = "
-            f"{out[n]['torch_over_compiled']:.2e}"
-        )
-    return out
+def tensor_steps(envs, actions):
+    with torch.no_grad():
+        envs.step(actions)
+    if actions.device.type == "cuda":
+        torch.cuda.synchronize()
 
 
 def agreement(n=1000):
-    from frog_env.model import SUMMARY_FIELDS
-
     rng = np.random.default_rng(1)
     strokes = (
         rng.uniform(0, 0.8, n),
@@ -79,101 +86,123 @@ def agreement(n=1000):
         rng.uniform(-1, 1, n),
         rng.uniform(-0.3, 1.2, n),
     )
-    compiled = frog_env.load_model()
-    twin = load_torch_model()
-    expected = compiled.simulate(*strokes, series=False)
-    with torch.no_grad():
-        got = twin.simulate(*(torch.tensor(x) for x in strokes))
-    worst = {}
-    for name in SUMMARY_FIELDS:
-        e, g = expected[name], got[name].numpy()
-        scale = np.maximum(np.abs(e), 1e-3 * np.abs(e).max())
-        worst[name] = float(np.max(np.abs(e - g) / scale))
-    top = max(worst, key=worst.get)
-    print(
-        f"agreement over {n} strokes: largest relative difference {worst[top]:.1e} ({top}), "
-        f"work reading {twin.work_reading}"
+    out = {}
+    for name, config in SWITCHES.items():
+        expected = frog_env.load_model(config).simulate(*strokes, series=False)
+        with torch.no_grad():
+            got = load_torch_model(config).simulate(*(torch.tensor(x) for x in strokes))
+        worst = {}
+        for field in SUMMARY_FIELDS:
+            e, g = expected[field], got[field].numpy()
+            scale = np.maximum(np.abs(e), 1e-3 * np.abs(e).max())
+            worst[field] = float(np.max(np.abs(e - g) / scale))
+        top = max(worst, key=worst.get)
+        out[name] = {"field": top, "relative": worst[top]}
+        print(f"agreement, {name}: largest relative difference {worst[top]:.1e} ({top})")
+    return out
+
+
+def stroke_speed(device, repeats):
+    rng = np.random.default_rng(0)
+    compiled, twin = frog_env.load_model(), load_torch_model(device=device)
+    out = {}
+    for n in (1, 1089):
+        strokes = (rng.uniform(0, 0.8, n), rng.uniform(0, 60, n), rng.uniform(-0.5, 0.5, n))
+        tensors = tuple(torch.tensor(x, device=device) for x in strokes)
+        runs = {
+            "compiled": functools.partial(compiled.simulate, *strokes, series=False),
+            "torch": functools.partial(twin_strokes, twin, tensors),
+        }
+        rate = alternate(runs, repeats, n)
+        out[n] = {**rate, "torch_over_compiled": rate["torch"] / rate["compiled"]}
+        print(
+            f"strokes/s at batch {n:>5}: compiled {rate['compiled']:12.0f}, torch on {device} "
+            f"{rate['torch']:10.0f}, torch / compiled {out[n]['torch_over_compiled']:.2e}"
+        )
+    return out
+
+
+def env_speed(device, repeats):
+    out = {}
+    for n in (1, 256, 4096):
+        compiled = FrogSwimVectorEnv(n, **SPRINT)
+        tensor = TensorFrogSwimEnv(n, device=device, **SPRINT)
+        compiled.reset(seed=0)
+        tensor.reset(seed=0)
+        actions = np.random.default_rng(0).uniform(-1, 1, (n, 3))
+        runs = {
+            "compiled": functools.partial(compiled.step, actions),
+            "tensor": functools.partial(tensor_steps, tensor, torch.tensor(actions, device=device)),
+        }
+        rate = alternate(runs, repeats, n)
+        out[n] = {**rate, "tensor_over_compiled": rate["tensor"] / rate["compiled"]}
+        print(
+            f"env-steps/s with {n:>4} envs: compiled vector env {rate['compiled']:10.0f}, "
+            f"tensor env on {device} {rate['tensor']:9.0f}, "
+            f"tensor / compiled {out[n]['tensor_over_compiled']:.2e}"
+        )
+    return out
+
+
+def command_seconds(*argv):
+    """(wall seconds, stdout) of `frogswim ARGV` in a fresh process."""
+    start = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", "frog_env.cli", *argv],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(Path(frog_env.__file__).parents[1])},
     )
-    return worst
+    seconds = time.perf_counter() - start
+    if done.returncode:
+        raise RuntimeError(f"frogswim {' '.join(argv)} failed: {done.stderr.strip()[-400:]}")
+    return seconds, done.stdout
 
 
-def ppo_time_to(reward, fraction, optimum, max_timesteps, chunk=2048):
-    """PPO's learn() time until its deterministic stroke reaches fraction * optimum."""
-    import gymnasium as gym
-    from stable_baselines3 import PPO
-
-    from frog_env.agents.train import load_run_config, ppo_arguments
-    from frog_env.env.sb3 import FrogSwimVecEnv
-
-    config = load_run_config(CONFIGS / f"ppo_{reward}.yaml")
-    env_kwargs = config.get("env_kwargs", {})
-    agent = PPO(
-        config["policy"],
-        FrogSwimVecEnv(config["n_envs"], **env_kwargs),
-        seed=config.get("seed"),
-        device="cpu",
-        policy_kwargs=config.get("policy_kwargs"),
-        verbose=0,
-        **ppo_arguments(config),
-    )
-    probe = gym.make("FrogSwim-v0", **env_kwargs)
-    learning, done = 0.0, 0
-    while done < max_timesteps:
-        start = time.perf_counter()
-        agent.learn(chunk, reset_num_timesteps=False)
-        learning += time.perf_counter() - start
-        done += chunk
-        obs, _ = probe.reset(seed=0)
-        action, _ = agent.predict(obs, deterministic=True)
-        value = float(probe.step(action)[1])
-        if value >= fraction * optimum:
-            return {"seconds": learning, "timesteps": done, "reward": value}
-    return {"seconds": None, "timesteps": done, "reward": value}
+def commands():
+    out = {"load_average": os.getloadavg()}
+    print(f"load average before the commands: {out['load_average']}")
+    optimize = {}
+    for reward in REWARDS:
+        seconds, text = command_seconds("optimize", "--reward", reward, "--json")
+        result = json.loads(text)
+        optimize[reward] = {"seconds": seconds, "ratio": result.get("ratio")}
+        ratio = "n/a" if result.get("ratio") is None else f"{result['ratio']:.6f}"
+        print(f"frogswim optimize --reward {reward}: {seconds:.2f} s, ratio to the grid {ratio}")
+    out["optimize"] = optimize
+    seconds, _ = command_seconds("sensitivity", "--quiet")
+    out["sensitivity"] = seconds
+    print(f"frogswim sensitivity: {seconds:.2f} s")
+    with tempfile.TemporaryDirectory() as folder:
+        run = str(Path(folder) / "run")
+        command_seconds(
+            "train", "--config", "ppo_peak_velocity", "--timesteps", "2048", "--out", run
+        )
+        seconds, _ = command_seconds("evaluate", run)
+    out["evaluate"] = seconds
+    print(f"frogswim evaluate (a PPO peak_velocity run): {seconds:.2f} s")
+    out["load_average_after"] = os.getloadavg()
+    print(f"load average after the commands: {out['load_average_after']}")
+    return out
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--device", default="cpu", help="torch device of the twin (cpu, cuda)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
-    parser.add_argument("--repeats", type=int, default=7)
-    parser.add_argument("--rounds", type=int, default=2, help="optimize / PPO rounds")
-    parser.add_argument("--ppo-timesteps", type=int, default=40960)
-    parser.add_argument("--no-ppo", action="store_true", help="skip the PPO comparison")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--no-commands", action="store_true", help="skip the command timings")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    summary = {"threads": args.threads, "agreement": agreement(), "speed": speed(args.repeats)}
-    reward = "peak_velocity"
-    grid = grid_optimum(reward)
-    target = 0.98 * grid["reward_value"]
-    rounds = {"optimize": [], "optimize_to_98pct": [], "ppo_to_98pct": []}
-    for _ in range(args.rounds):  # alternately, so that the machine's load hits both
-        gradient = gradient_optimum(reward)
-        rounds["optimize"].append(gradient["seconds"])
-        rounds["optimize_to_98pct"].append(
-            next(t for t, _, best in gradient["trace"] if best >= target)
-        )
-        if not args.no_ppo:
-            ppo = ppo_time_to(reward, 0.98, grid["reward_value"], args.ppo_timesteps)
-            rounds["ppo_to_98pct"].append(ppo["seconds"])
-    ratio = gradient["compiled_reward_value"] / grid["reward_value"]
-    summary["optimize"] = {
-        "rounds": rounds,
-        "evaluations": gradient["evaluations"],
-        "ratio_to_grid": ratio,
+    device = torch.device(args.device)
+    summary = {
+        "device": str(device),
+        "agreement": agreement(),
+        "strokes_per_second": stroke_speed(device, args.repeats),
+        "env_steps_per_second": env_speed(device, args.repeats),
     }
-    median = {k: float(np.median(v)) if v and None not in v else None for k, v in rounds.items()}
-    print(
-        f"optimize --reward {reward}: {median['optimize']:.1f} s to {ratio:.6f} of the grid "
-        f"optimum ({gradient['evaluations']} strokes), {median['optimize_to_98pct']:.1f} s to 98 %"
-    )
-    if not args.no_ppo:
-        if median["ppo_to_98pct"] is None:
-            print(f"PPO: below 98 % of the grid optimum within {args.ppo_timesteps} timesteps")
-        else:
-            print(
-                f"PPO to 98 %: {median['ppo_to_98pct']:.1f} s ({ppo['timesteps']} timesteps); "
-                f"optimize to 98 % / PPO to 98 % = "
-                f"{median['optimize_to_98pct'] / median['ppo_to_98pct']:.2f}"
-            )
+    if not args.no_commands:
+        summary["commands"] = commands()
     print(json.dumps(summary, indent=2))
 
 

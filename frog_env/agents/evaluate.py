@@ -23,17 +23,26 @@ from .train import ENV_ID, load_run_config
 FROG_DRAWS = 200  # strokes drawn per frog from its mean +- s.d.
 
 
-def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
+def load_agent(run: Path, algo: str):
+    """The run's trained policy, with SB3's `predict`: PPO's model.zip or APG's model.pt."""
+    if algo == "apg":
+        from .apg import load_policy
+
+        return load_policy(run / "model.pt")[0]
     from stable_baselines3 import PPO
 
+    return PPO.load(run / "model.zip", device="cpu")
+
+
+def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
     run = Path(run_dir)
-    if not (run / "model.zip").exists():
+    if not any((run / name).exists() for name in ("model.zip", "model.pt")):
         raise FileNotFoundError(f"{run / 'model.zip'} not found: is {run} a finished training run?")
     config = load_run_config(run / "config.yaml")
     env_kwargs = config.get("env_kwargs", {})
     env = gym.make(ENV_ID, **env_kwargs)
     task = env.unwrapped
-    agent = PPO.load(run / "model.zip", device="cpu")
+    agent = load_agent(run, config["algo"])
 
     learned_return, learned_strokes = rollout_return(env, agent, seed=seed)
     optimum = grid_search(env, *grid)
@@ -64,6 +73,7 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
     first = learned_strokes[0]
     result = {
         "run": str(run),
+        "algo": config["algo"],
         "reward": env_kwargs.get("reward", "peak_velocity"),
         "env_kwargs": env_kwargs,
         "strokes_per_episode": task.strokes_per_episode,
@@ -182,7 +192,8 @@ def evaluation_markdown(r: dict) -> str:
             f"| {ratio} |"
         )
 
-    lines.append(row("learned (PPO, deterministic)", r["learned"], r["learned"]["reward"]))
+    learned = f"learned ({r.get('algo', 'ppo').upper()}, deterministic)"
+    lines.append(row(learned, r["learned"], r["learned"]["reward"]))
     lines.append(row("grid optimum (best constant stroke)", r["optimum"], opt))
     if "gradient_optimum" in r:
         g = r["gradient_optimum"]

@@ -51,6 +51,7 @@ RUN_DEFAULTS = {
 }
 ZOO_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "policy_kwargs"}
 REQUIRED = {"n_envs", "n_timesteps", "policy"}
+ALGORITHMS = ("ppo", "apg")  # the run section's `algo`: PPO (SB3) or APG (frog_env.agents.apg)
 SCHEDULED = {"learning_rate", "clip_range", "clip_range_vf"}  # RL Zoo's lin_<start> allowed
 # What a run folder holds; a folder with any of these holds a run.
 RUN_FILES = (
@@ -60,6 +61,7 @@ RUN_FILES = (
     "tensorboard",
     "evaluations.npz",
     "model.zip",
+    "model.pt",
     "evaluation.json",
     "evaluation.md",
     "strokes_map.png",
@@ -151,29 +153,34 @@ def load_run_config(source: str | Path | Mapping) -> dict[str, Any]:
         )
     if not isinstance(run, Mapping):
         raise RunConfigError(f"{name}: {RUN_SECTION} must be a mapping (got {shown(run)})")
-    ppo = _ppo_defaults()
+    algo = run.get("algo", "ppo")
+    if algo not in ALGORITHMS:
+        raise RunConfigError(
+            f"{name}: {RUN_SECTION}.algo must be one of {', '.join(ALGORITHMS)} (got {shown(algo)})"
+        )
+    ppo = _ppo_defaults() if algo == "ppo" else _apg_defaults()
     unknown = set(block) - ZOO_KEYS - set(ppo)
     if unknown:
         raise RunConfigError(
             f"{name}: unknown key(s) {', '.join(map(str, sorted(unknown)))} "
-            f"in {ENV_ID} (RL Zoo keys {', '.join(sorted(ZOO_KEYS))}, or a PPO "
+            f"in {ENV_ID} (RL Zoo keys {', '.join(sorted(ZOO_KEYS))}, or a {algo.upper()} "
             f"argument; run settings go in {RUN_SECTION})"
         )
-    missing = REQUIRED - set(block)
+    missing = (REQUIRED if algo == "ppo" else REQUIRED - {"policy"}) - set(block)
     if missing:
         raise RunConfigError(f"{name}: missing key(s) {', '.join(sorted(missing))} in {ENV_ID}")
-    unknown = set(run) - set(RUN_DEFAULTS)
+    unknown = set(run) - set(RUN_DEFAULTS) - {"algo"}
     if unknown:
         raise RunConfigError(
             f"{name}: unknown key(s) {', '.join(map(str, sorted(unknown)))} in "
-            f"{RUN_SECTION} (known: {', '.join(RUN_DEFAULTS)})"
+            f"{RUN_SECTION} (known: {', '.join(RUN_DEFAULTS)}, algo)"
         )
-    config = {**block, **RUN_DEFAULTS, **run}
+    config = {**(ppo if algo == "apg" else {}), **block, **RUN_DEFAULTS, **run, "algo": algo}
     for key in ("n_envs", "n_timesteps"):
         config[key] = _integer(f"{name}: {ENV_ID}.{key}", config[key], 1)
     for key in RUN_DEFAULTS:
         config[key] = _integer(f"{name}: {RUN_SECTION}.{key}", config[key], int(key != "seed"))
-    if not isinstance(config["policy"], str):
+    if not isinstance(config.get("policy", ""), str):
         raise RunConfigError(
             f"{name}: {ENV_ID}.policy must be a policy name such as MlpPolicy "
             f"(got {shown(config['policy'])})"
@@ -190,10 +197,17 @@ def load_run_config(source: str | Path | Mapping) -> dict[str, Any]:
 
 def config_file(config: Mapping[str, Any]) -> dict[str, Any]:
     """The flat config as a file's two blocks (what `load_run_config` reads back)."""
+    run = [*RUN_DEFAULTS, "algo"]
     return {
-        ENV_ID: {k: v for k, v in config.items() if k not in RUN_DEFAULTS},
-        RUN_SECTION: {k: config[k] for k in RUN_DEFAULTS},
+        ENV_ID: {k: v for k, v in config.items() if k not in run},
+        RUN_SECTION: {k: config[k] for k in run if k in config},
     }
+
+
+def _apg_defaults() -> dict[str, Any]:
+    from .apg import DEFAULTS
+
+    return DEFAULTS
 
 
 def ppo_arguments(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -335,6 +349,7 @@ def train(
     overwrite: bool = False,
     progress: bool = True,
     callback=None,
+    algo: str | None = None,
 ):
     import warnings
 
@@ -352,6 +367,10 @@ def train(
         config["n_timesteps"] = _integer("timesteps", timesteps, 1)
     if seed is not None:
         config["seed"] = _integer("seed", seed, 0)
+    if algo is not None and algo != config["algo"]:
+        raise RunConfigError(
+            f"--algo {algo}: the config trains {config['algo']} (its {RUN_SECTION}.algo)"
+        )
 
     # 2. Run folder: a new one, the same run continued, or an old one replaced.
     run = Path(out_dir)
@@ -372,6 +391,13 @@ def train(
         saved = check_same_run(run, config)
         if timesteps is None:  # the run's own target, which an earlier --timesteps may have set
             config["n_timesteps"] = saved["n_timesteps"]
+
+    if config["algo"] == "apg":  # the same run folder, trained by frog_env.agents.apg
+        from .apg import train as train_apg
+
+        return train_apg(
+            config, run, held, continuing, overwrite, config_source, progress, callback
+        )
 
     # 3. Envs: the batched FrogSwim-v0 behind SB3's VecEnv interface, episode stats by VecMonitor.
     env_kwargs = config.get("env_kwargs", {})

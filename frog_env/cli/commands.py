@@ -198,8 +198,11 @@ def cmd_train(args) -> None:
         seed=args.seed,
         resume=args.resume,
         overwrite=args.overwrite,
+        progress=shows_progress(args),
+        algo=args.algo,
     )
-    print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / 'model.zip'}")
+    saved = "model.zip" if (Path(args.out) / "model.zip").exists() else "model.pt"
+    print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / saved}")
 
 
 def cmd_evaluate(args) -> None:

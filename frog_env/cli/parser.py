@@ -83,12 +83,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=commands.cmd_reproduce, extras=("analysis",))
 
-    p = sub.add_parser("train", help="train PPO from an RL Zoo hyperparameter file")
+    p = sub.add_parser("train", help="train PPO (or APG) from an RL Zoo hyperparameter file")
     p.add_argument(
         "--config",
         required=True,
         type=_config_file,
-        help="a path or a shipped name, e.g. ppo_peak_velocity (frogswim configs)",
+        help="a path or a shipped name, e.g. ppo_peak_velocity or apg_sprint (frogswim configs)",
+    )
+    p.add_argument(
+        "--algo",
+        choices=("ppo", "apg"),
+        help="the algorithm the config must train (its frogswim.algo; default: the config's)",
     )
     p.add_argument("--timesteps", type=_at_least(1), help="override the config's n_timesteps")
     p.add_argument("--seed", type=_at_least(0), help="override the config's seed (default 0)")
@@ -98,6 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     again.add_argument("--overwrite", action="store_true", help="replace the run in --out")
     p.add_argument("--out", required=True, help="run directory")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=commands.cmd_train, extras=("agents",))
 
     p = sub.add_parser("evaluate", help="learned stroke vs grid optimum vs live frogs")

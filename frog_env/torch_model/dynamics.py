@@ -32,6 +32,8 @@ class FootState(NamedTuple):
     sin_theta: torch.Tensor
     m11: torch.Tensor  # Eq. 2, one foot
     amass_rot: torch.Tensor  # Eq. 2's omega terms, both feet, N
+    inertia: torch.Tensor  # m (1 + C_amass) + 2 m11: the body's and the feet's (§4.2)
+    thrust_at_rest: torch.Tensor  # 2 m11 dv_t/dt + T_amass,rot: Eq. 2 at dv/dt = 0, N
 
     def at(self, index) -> FootState:
         return FootState(*(x[index] for x in self))
@@ -45,7 +47,9 @@ def prescribed_foot(t, stroke, p) -> FootState:
     )
     v_l = p["stroke.lateral_ratio"] * motion.v_t  # §2.5 decision: v_l = lambda v_t
     amass_rot = 2.0 * (v_l * motion.omega * m22 + motion.domega * m61)  # Eq. 2, omega terms
-    return FootState(*motion, torch.sin(motion.theta), m11, amass_rot)
+    inertia = p["body.mass"] * (1.0 + p["body.added_mass_coefficient"]) + 2.0 * m11
+    at_rest = 2.0 * m11 * motion.dv_t + amass_rot
+    return FootState(*motion, torch.sin(motion.theta), m11, amass_rot, inertia, at_rest)
 
 
 class Forces(NamedTuple):
@@ -71,10 +75,7 @@ def body_forces(v, foot: FootState, p) -> Forces:
     )
     drag_t, drag_r = p["eq.drag_feet"] * drag_t, p["eq.drag_feet"] * drag_r  # §3.4: both feet
     drag = body_drag(v, p["fluid.density"], p["body.frontal_area"], p["body.drag_coefficient"])
-    body_inertia = p["body.mass"] * (1.0 + p["body.added_mass_coefficient"])
-    dv = (drag_t + drag_r + 2.0 * foot.m11 * foot.dv_t + foot.amass_rot + drag) / (
-        body_inertia + 2.0 * foot.m11
-    )
+    dv = (drag_t + drag_r + foot.thrust_at_rest + drag) / foot.inertia
     amass_trans = 2.0 * foot.m11 * (foot.dv_t - dv)  # Eq. 2, dv_n/dt term
     return Forces(dv, FootThrust(drag_t, drag_r, amass_trans, foot.amass_rot), drag)
 
@@ -103,8 +104,9 @@ def integrate(v0, h, foot: FootState, p, steps: int):
     """RK4 over `steps` steps of h from v(0) = v0 (n,), the foot given on the half-step grid
     (2 steps + 1, n): the states (v, x, the five impulses), (steps + 1, 7, n)."""
     y = torch.cat((v0.reshape(1, -1), torch.zeros(6, v0.numel(), dtype=v0.dtype, device=v0.device)))
+    instants = [FootState(*fields) for fields in zip(*(x.unbind(0) for x in foot), strict=True)]
     states = [y]
     for k in range(steps):
-        y = rk4_step(y, h, foot.at(2 * k), foot.at(2 * k + 1), foot.at(2 * k + 2), p)
+        y = rk4_step(y, h, *instants[2 * k : 2 * k + 3], p)
         states.append(y)
     return torch.stack(states)

@@ -26,20 +26,22 @@ def linear_width_moments(v_n, omega, base, slope, length, powers_of_r, power):
             slope * omega * omega,
         )
 
-    def antiderivative(r, k):  # int_0^r sum_j coeffs_j r^(j + k) dr, by Horner's rule
-        inner = coeffs[-1] / (len(coeffs) + k)
-        for j in range(len(coeffs) - 2, -1, -1):
-            inner = inner * r + coeffs[j] / (j + k + 1)
-        return inner * r ** (k + 1)
+    def antiderivative(r, scaled, k):  # int_0^r sum_j c_j r^(j + k) dr, by Horner's rule
+        inner = scaled[-1]
+        for c in scaled[-2::-1]:
+            inner = inner * r + c
+        return inner * r if k == 0 else inner * r ** (k + 1)
 
-    safe_omega = torch.where(omega == 0.0, torch.ones_like(omega), omega)
-    r_star = torch.where(omega == 0.0, torch.zeros_like(v_n), -v_n / safe_omega)
-    r_star = torch.minimum(torch.clamp(r_star, min=0.0), length * torch.ones_like(r_star))
+    still = omega == 0.0  # q is constant over the foot
+    r_star = torch.where(still, 0.0, -v_n / torch.where(still, 1.0, omega))
+    r_star = torch.minimum(torch.clamp(r_star, min=0.0), length)
     sign_base, sign_tip = torch.sign(v_n), torch.sign(v_n + omega * length)
     out = []
     for k in powers_of_r:
-        at_star = antiderivative(r_star, k)
-        out.append(sign_base * at_star + sign_tip * (antiderivative(length, k) - at_star))
+        scaled = [c if j + k == 0 else c / (j + k + 1) for j, c in enumerate(coeffs)]
+        at_star = antiderivative(r_star, scaled, k)
+        at_tip = antiderivative(length, scaled, k)
+        out.append(sign_base * at_star + sign_tip * (at_tip - at_star))
     return tuple(out)
 
 
