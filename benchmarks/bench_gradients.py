@@ -21,6 +21,8 @@ sprint (returns <= 0, best about 0) the best constant stroke's return, so that 9
 closing 98 % of the gap from the best constant stroke to the best known.
 
     python benchmarks/bench_gradients.py [--seeds 0 1 2] [--tasks sprint ...] [--out FILE.json]
+    python benchmarks/bench_gradients.py --bias   # autograd against differences where the
+                                                  # return is not smooth
 """
 
 import argparse
@@ -150,6 +152,88 @@ def first_reaching(trace, target):
     return next(((t, n) for t, n, value in trace if value >= target), None)
 
 
+def tensor_returns(kwargs, actions, grad=False):
+    """Returns (m,) of episodes of open-loop `actions` (m, strokes, action size) in the
+    tensor env (the twin), with their graph when `grad`."""
+    import torch
+
+    from frog_env.env.tensor import TensorFrogSwimEnv
+
+    envs = TensorFrogSwimEnv(actions.shape[0], autoreset_mode=AutoresetMode.DISABLED, **kwargs)
+    envs.reset(seed=0)
+    total = 0.0
+    with torch.set_grad_enabled(grad):
+        for k in range(actions.shape[1]):
+            total = total + envs.step(actions[:, k])[1]
+    return total
+
+
+BIAS_CASES = {
+    # name: (env kwargs, the stroke's actions, the component moved, what is not smooth there)
+    "power cap": (
+        dict(reward="power_limited_peak_velocity"),
+        [[1.0 - 1e-9, 1.0 - 1e-9, 0.5998]],
+        (0, 2),
+        "the optimum lies on the cap: (cap / power)^8 starts there",
+    ),
+    "glide-or-stroke": (
+        dict(reward="distance_per_time", strokes=2, glide_action=True, max_glide=0.5),
+        [[0.9, 0.9, 0.0, -1.0], [0.9, 0.9, 0.0, 0.0]],
+        (0, 3),
+        "the first glide at 0 s (action -1): no glide below it",
+    ),
+    "action box": (
+        dict(reward="peak_velocity"),
+        [[1.0, 0.5, 0.0]],
+        (0, 0),
+        "trans at its bound: clipped above it",
+    ),
+    "target kink": (
+        dict(reward="target_speed", strokes=1),
+        None,
+        (0, 0),
+        "|v - target| at v = target",
+    ),
+}
+
+
+def gradient_bias(steps=(1e-2, 1e-3, 1e-4)):
+    """Autograd through the tensor env against central differences of the same return, at
+    each non-smooth point of BIAS_CASES: (autograd, {step: difference quotient})."""
+    import torch
+
+    out = {}
+    for name, (kwargs, actions, (stroke, component), why) in BIAS_CASES.items():
+        if actions is None:  # the stroke whose glide velocity is the target, by bisection
+            env = gym.make("FrogSwim-v0", **kwargs).unwrapped
+            lo, hi = 0.0, 0.8
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if _glide(env, mid) < env.options.target_speed else (lo, mid)
+            actions = [env.stroke_to_action(0.5 * (lo + hi), 60.0, 0.0).tolist()]
+        a = torch.tensor([actions], dtype=torch.float64, requires_grad=True)
+        (gradient,) = torch.autograd.grad(tensor_returns(kwargs, a, grad=True).sum(), a)
+        autograd = float(gradient[0, stroke, component])
+        quotients = {}
+        for h in steps:
+            moved = a.detach().repeat(2, 1, 1)
+            moved[0, stroke, component] += h
+            moved[1, stroke, component] -= h
+            plus, minus = tensor_returns(kwargs, moved).tolist()
+            quotients[h] = (plus - minus) / (2 * h)
+        out[name] = {"why": why, "autograd": autograd, "central": quotients}
+        print(
+            f"{name} ({why}): autograd {autograd:+.6g}; central "
+            + ", ".join(f"h={h:g}: {q:+.6g}" for h, q in quotients.items()),
+            flush=True,
+        )
+    return out
+
+
+def _glide(env, trans):
+    return float(env.model.simulate(trans, 60.0, 0.0, series=False).glide_velocity)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -157,7 +241,11 @@ def main():
     parser.add_argument("--methods", nargs="+", default=["gradient", "apg", "ppo"])
     parser.add_argument("--every", type=int, default=10, help="APG: env-steps between checks")
     parser.add_argument("--out", default="bench_gradients.json")
+    parser.add_argument("--bias", action="store_true", help="only the gradients' bias")
     args = parser.parse_args()
+    if args.bias:
+        write_json(args.out, {"bias": gradient_bias()})
+        return
     results = {}
     for task in args.tasks:
         constant = constant_baseline(task)
