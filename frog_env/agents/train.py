@@ -52,6 +52,7 @@ RUN_DEFAULTS = {
 ZOO_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "policy_kwargs"}
 REQUIRED = {"n_envs", "n_timesteps", "policy"}
 ALGORITHMS = ("ppo", "apg")  # the run section's `algo`: PPO (SB3) or APG (frog_env.agents.apg)
+RUN_KEYS = (*RUN_DEFAULTS, "algo")  # the run section's keys
 SCHEDULED = {"learning_rate", "clip_range", "clip_range_vf"}  # RL Zoo's lin_<start> allowed
 # What a run folder holds; a folder with any of these holds a run.
 RUN_FILES = (
@@ -197,10 +198,9 @@ def load_run_config(source: str | Path | Mapping) -> dict[str, Any]:
 
 def config_file(config: Mapping[str, Any]) -> dict[str, Any]:
     """The flat config as a file's two blocks (what `load_run_config` reads back)."""
-    run = [*RUN_DEFAULTS, "algo"]
     return {
-        ENV_ID: {k: v for k, v in config.items() if k not in run},
-        RUN_SECTION: {k: config[k] for k in run if k in config},
+        ENV_ID: {k: v for k, v in config.items() if k not in RUN_KEYS},
+        RUN_SECTION: {k: config[k] for k in RUN_KEYS if k in config},
     }
 
 
@@ -214,7 +214,7 @@ def ppo_arguments(config: Mapping[str, Any]) -> dict[str, Any]:
     """The keys of the config that are PPO's own arguments, `lin_<start>` as SB3's schedule."""
     from stable_baselines3.common.utils import LinearSchedule
 
-    arguments = {k: v for k, v in config.items() if k not in ZOO_KEYS and k not in RUN_DEFAULTS}
+    arguments = {k: v for k, v in config.items() if k not in ZOO_KEYS and k not in RUN_KEYS}
     for key, value in arguments.items():
         start = linear_schedule_start(value) if key in SCHEDULED else None
         if start is not None:  # RL Zoo's linear_schedule: start * progress_remaining
