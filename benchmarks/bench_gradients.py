@@ -15,7 +15,8 @@ APG and PPO are evaluated every `--every` env-steps (APG) or 2048 timesteps (PPO
 deterministic episode in the compiled env (not counted in the wall time), and stop at 98 %.
 
 The best known return is the highest of the grid's best constant stroke (and glide), the
-gradient-ascent optima and every run's returns. A return R scores
+best open-loop sequence found from it (multi-stroke tasks), the gradient-ascent optima and
+every run's returns. A return R scores
 (R - floor) / (best - floor): floor 0 for the tasks whose returns are positive, and for
 sprint (returns <= 0, best about 0) the best constant stroke's return, so that 98 % means
 closing 98 % of the gap from the best constant stroke to the best known.
@@ -88,10 +89,20 @@ def gradient_ascent(task, seed, starts=4):
 
 
 def constant_baseline(task):
-    """The grid's best constant stroke (and glide), polished: the floor of sprint's score."""
-    env = gym.make("FrogSwim-v0", **env_kwargs(task)).unwrapped
+    """The grid's best constant stroke (and glide), polished (the floor of sprint's score),
+    and for a multi-stroke task the best open-loop sequence from it (a candidate for the
+    best known return, not a method timed here): (constant's return, sequence's return)."""
+    kwargs = env_kwargs(task)
+    env = gym.make("FrogSwim-v0", **kwargs).unwrapped
     grid = (17, 17, 11, 11) if env.options.glide_action else (33, 33, 21)
-    return episode_optimum(env, starts=4, grid=grid)["reward"]
+    found = episode_optimum(env, starts=4, grid=grid)
+    if env.strokes_per_episode == 1:
+        return found["reward"], found["reward"]
+    action = np.clip(env.stroke_to_action(**found["stroke"]), -1.0, 1.0)
+    objective, strokes, size = sequence_objective(kwargs)
+    bound = np.ones(strokes * size)
+    sequence = maximize(objective, -bound, bound, initial=np.tile(action, strokes))
+    return found["reward"], sequence["value"]
 
 
 class Recorder:
@@ -239,7 +250,7 @@ def main():
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS)
     parser.add_argument("--methods", nargs="+", default=["gradient", "apg", "ppo"])
-    parser.add_argument("--every", type=int, default=10, help="APG: env-steps between checks")
+    parser.add_argument("--every", type=int, default=1, help="APG: env-steps between checks")
     parser.add_argument("--out", default="bench_gradients.json")
     parser.add_argument("--bias", action="store_true", help="only the gradients' bias")
     args = parser.parse_args()
@@ -248,10 +259,10 @@ def main():
         return
     results = {}
     for task in args.tasks:
-        constant = constant_baseline(task)
+        constant, sequence = constant_baseline(task)
         floor = constant if task == "sprint" else 0.0
         runs = {"gradient": {s: gradient_ascent(task, s) for s in args.seeds}}
-        best = max([constant] + [value for _, value in runs["gradient"].values()])
+        best = max([constant, sequence] + [value for _, value in runs["gradient"].values()])
         # APG and PPO stop at 98 % of the best known so far, then the best is updated.
         target = floor + FRACTION * (best - floor)
         for algo in ("apg", "ppo"):
@@ -265,6 +276,7 @@ def main():
         results[task] = {
             "best_known": best,
             "best_constant": constant,
+            "best_sequence_from_constant": sequence,
             "floor": floor,
             "target": target,
             "methods": {},

@@ -7,7 +7,7 @@ FrogSwim-v0:
     reward: efficiency
     strokes: 1
   n_envs: 1
-  n_timesteps: 200
+  n_timesteps: 200      # 200 updates of one stroke
   policy_kwargs:
     net_arch: [64, 64]
   learning_rate: lin_1.0e-2   # Adam's step, falling linearly to 0 over the run

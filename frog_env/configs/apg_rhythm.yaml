@@ -10,7 +10,7 @@ FrogSwim-v0:
     glide_action: true
     max_glide: 0.5
   n_envs: 1
-  n_timesteps: 400
+  n_timesteps: 400      # 80 updates of one 5-stroke episode
   policy_kwargs:
     net_arch: [64, 64]
   learning_rate: lin_1.0e-2   # Adam's step, falling linearly to 0 over the run

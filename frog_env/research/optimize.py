@@ -38,6 +38,7 @@ MAX_ITERATIONS = 40
 RADIUS = 0.1  # first trust radius, in the box scaled to [0, 1]
 ACCEPT = 0.05  # a step is kept where the rise is >= this fraction of the predicted rise
 TOLERANCE = 1e-13  # relative: a start stops where the model predicts no larger rise
+SMALLEST_RADIUS = 1e-7  # or where its trust radius shrinks below this (at a kink, steps fail)
 
 
 def check_starts(starts: int) -> int:
@@ -67,6 +68,19 @@ def grid_maximum(objective: Callable, low, high, grid=(33, 33, 21)) -> dict[str,
         "grid": list(sizes),
         "seconds": time.perf_counter() - start,
     }
+
+
+def _local_maxima(values: np.ndarray) -> np.ndarray:
+    """Where a grid's value is no lower than any of its neighbours' (diagonals included;
+    the grid's edge repeated outwards)."""
+    padded = np.pad(values, 1, mode="edge")
+    peak = np.ones(values.shape, dtype=bool)
+    for offset in itertools.product((0, 1, 2), repeat=values.ndim):
+        neighbour = padded[
+            tuple(slice(o, o + n) for o, n in zip(offset, values.shape, strict=True))
+        ]
+        peak &= values >= neighbour
+    return peak
 
 
 def _stencil(d: int, step: float) -> np.ndarray:
@@ -164,13 +178,10 @@ def maximize(
         return values
 
     # 1. Starts: the best local maxima of a coarse grid (a point no lower than its neighbours).
-    from scipy.ndimage import maximum_filter
-
     if initial is None:
         unit_grid, sizes = grid_points(np.zeros(d), np.ones(d), grid)
         coarse = evaluate(unit_grid)
-        shaped = coarse.reshape(sizes)
-        peaks = np.flatnonzero(shaped == maximum_filter(shaped, size=3, mode="nearest"))
+        peaks = np.flatnonzero(_local_maxima(coarse.reshape(sizes)))
         chosen = peaks[np.argsort(-coarse[peaks], kind="stable")][:starts]
         u = unit_grid[chosen]
     else:
@@ -217,7 +228,7 @@ def maximize(
         keep = index[accepted]
         u[keep], f[keep] = trial[accepted], f_new[accepted]
         g[keep], h[keep] = g_new[accepted], h_new[accepted]
-        active[index[radius[index] < 1e-12]] = False
+        active[index[radius[index] < SMALLEST_RADIUS]] = False
         if progress is not None:
             progress(iterations, float(f.max()))
     return {

@@ -3,8 +3,8 @@
 The elasticity of an output y to a parameter p is d ln y / d ln p = (p / y) dy/dp: the
 percentage change of y per percent change of p, comparable across parameters of any unit.
 Every parameter is given per stroke (`TorchFrogModel.simulate(params=...)`), so one forward
-pass of the torch twin over all strokes and one backward pass batched over the outputs give
-every stroke's derivative with respect to every parameter at once (docs/torch_model.md).
+pass of the torch twin over all strokes and one backward pass per output give every
+stroke's derivative with respect to every parameter (docs/torch_model.md).
 
     table = sensitivity_table()          # the paper's four strokes
     table["strokes"]["pure_rotation"]["elasticity"]["glide_velocity"]["foot.length"]
@@ -66,7 +66,7 @@ def stroke_derivatives(model, trans, rot, phase, params=None, outputs=OUTPUTS):
     """(values, gradients) of `outputs` for n strokes from rest, every parameter of
     PARAMETERS given per stroke (`params` over the model's own): values (outputs, n) and
     gradients (outputs, parameters, n), dy_i/dp_i of each stroke i, from one forward pass
-    and one backward pass batched over the outputs."""
+    and one backward pass per output."""
     n = len(trans)
     given = {k: torch.as_tensor(v, dtype=model.dtype) for k, v in (params or {}).items()}
     per_stroke = {
@@ -77,13 +77,12 @@ def stroke_derivatives(model, trans, rot, phase, params=None, outputs=OUTPUTS):
         *(torch.as_tensor(x, dtype=model.dtype) for x in (trans, rot, phase)), params=per_stroke
     )
     values = torch.stack([res[out] for out in outputs])
-    # One backward pass per output, batched: output j's seed selects row j of `values`.
-    seeds = torch.eye(len(outputs), dtype=model.dtype)[:, :, None].expand(-1, -1, n)
-    grads = torch.autograd.grad(
-        values, list(per_stroke.values()), seeds, is_grads_batched=True, allow_unused=True
-    )
-    grads = [torch.zeros(len(outputs), n) if g is None else g for g in grads]
-    return values.detach().numpy(), torch.stack(grads, 1).numpy()
+    wrt = list(per_stroke.values())
+    grads = []
+    for j in range(len(outputs)):  # one backward pass per output, all strokes at once
+        g = torch.autograd.grad(values[j].sum(), wrt, retain_graph=True, allow_unused=True)
+        grads.append(torch.stack([torch.zeros(n) if x is None else x for x in g]))
+    return values.detach().numpy(), torch.stack(grads).numpy()
 
 
 def derivatives(model, strokes: Mapping, outputs=OUTPUTS, params: Mapping | None = None):
@@ -174,7 +173,7 @@ def sensitivity_table(
     paper's four, from rest), and the C_D check (`sampled`: the result of
     `drag_coefficient_sampled`, if already run); a JSON-ready dict. The table's strokes and
     the check's (the paper's four at the midpoint of the C_D range) are differentiated
-    together, in one forward and one backward pass of the twin. `progress(stage)` is called
+    together, in one forward pass of the twin and a backward pass per output. `progress(stage)` is called
     as each stage starts."""
     config = load_config(config)
     strokes = dict(strokes) if strokes is not None else paper_stroke_inputs(config)
