@@ -173,8 +173,8 @@ def sensitivity_table(
     paper's four, from rest), and the C_D check (`sampled`: the result of
     `drag_coefficient_sampled`, if already run); a JSON-ready dict. The table's strokes and
     the check's (the paper's four at the midpoint of the C_D range) are differentiated
-    together, in one forward pass of the twin and a backward pass per output. `progress(stage)` is called
-    as each stage starts."""
+    together, in one forward pass of the twin and a backward pass per output.
+    `progress(stage)` is called as each stage starts."""
     config = load_config(config)
     strokes = dict(strokes) if strokes is not None else paper_stroke_inputs(config)
     model = load_torch_model(config)
