@@ -143,6 +143,7 @@ def train(
 
     from frog_env.env.tensor import TensorFrogSwimEnv
     from frog_env.io import write_json, write_yaml
+    from frog_env.progress import enabled as progress_shown
 
     from .train import (
         ENV_ID,
@@ -206,7 +207,8 @@ def train(
             initial=policy.num_timesteps,
             unit="step",
             desc="apg",
-            disable=not (progress and sys.stderr.isatty()),
+            disable=not (progress and progress_shown()),
+            file=sys.stderr,
         )
 
         # 3. Learn: whole episodes, their mean return ascended through the twin's strokes.

@@ -7,13 +7,12 @@ from __future__ import annotations
 import csv
 import functools
 import math
-import sys
 import textwrap
 from pathlib import Path
 
 import numpy as np
 
-from .. import io
+from .. import io, progress
 from ..config import key_reference, shipped_configs
 from ..model import SUMMARY_FIELDS, field_reference, load_model
 
@@ -99,6 +98,7 @@ def cmd_animate(args) -> None:
     _output_file(args.out)
     model = load_model(args.config)
     model.simulate(args.trans, args.rot, args.phase)  # validates the stroke (and its reach)
+    progress.note(f"animate: drawing {args.frames} frames ...")
     save_animation(stroke_frames(model, args.trans, args.rot, args.phase, args.frames), args.out)
     print(f"wrote {args.out} ({args.frames} frames)")
 
@@ -120,10 +120,11 @@ def cmd_sweep(args) -> None:
     _output_folder(args.out)
     phases = _distinct_phases(args.phase)
     model = load_model(args.config)
+    progress.note(f"sweep: {args.n} x {args.n} strokes at {len(phases)} phase(s) ...")
     table = sweeps.sweep(model, n=args.n, phases=phases)
     out = Path(args.out)
     sweeps.write_sweep_csv(out / "sweep.csv", table)
-    for phase in args.phase:
+    for phase in progress.bar(args.phase, desc="maps", unit="phase"):
         for column in figures.MAPS:
             figures.performance_map(
                 table, column, out / f"map_{column}_phase{phase:g}.png", phase=phase
@@ -137,6 +138,7 @@ def cmd_calibrate(args) -> None:
     _output_file(args.out)
     spec = calibration.calibration_spec(args.spec)
     model = load_model(args.config)
+    progress.note(f"calibrate: fitting {'the bound' if args.bound else 'the morphology'} ...")
     if args.bound:
         fits = list(calibration.calibration_bound(model, spec, starts=args.starts).values())
     else:
@@ -179,7 +181,12 @@ def cmd_reproduce(args) -> None:
 
     _output_folder(args.out)
     report = reproduce(
-        load_model(args.config), args.out, n=args.n, draws=args.draws, config=args.config
+        load_model(args.config),
+        args.out,
+        n=args.n,
+        draws=args.draws,
+        config=args.config,
+        progress=progress.enabled(),
     )
     worst = max(abs(t["error_pct"]) for t in report["targets"])
     print(
@@ -189,6 +196,8 @@ def cmd_reproduce(args) -> None:
 
 
 def cmd_train(args) -> None:
+    progress.note(f"train: {args.algo or 'the algorithm'} of {args.config} into {args.out} ...")
+    from frog_env.agents.curves import learning_curve
     from frog_env.agents.train import train
 
     model = train(
@@ -198,14 +207,24 @@ def cmd_train(args) -> None:
         seed=args.seed,
         resume=args.resume,
         overwrite=args.overwrite,
-        progress=shows_progress(args),
+        progress=progress.enabled(),
         algo=args.algo,
     )
+    curve = learning_curve(args.out)
     saved = "model.zip" if (Path(args.out) / "model.zip").exists() else "model.pt"
     print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / saved}")
+    if curve is not None:
+        print(f"learning curve: {curve}")
+    print(f"TensorBoard logs: tensorboard --logdir {Path(args.out) / 'tensorboard'}")
 
 
 def cmd_evaluate(args) -> None:
+    run = Path(args.run_dir)
+    if not run.is_dir():
+        raise UsageError(f"{run}: no such folder (a run folder of frogswim train --out)")
+    if not any((run / name).is_file() for name in ("model.zip", "model.pt")):
+        raise UsageError(f"{run} holds no model.zip: is it a finished frogswim train run?")
+    progress.note(f"evaluate {run}: the learned stroke, the grid and gradient optima ...")
     from frog_env.agents.evaluate import evaluate
 
     result = evaluate(args.run_dir)
@@ -216,61 +235,44 @@ def cmd_evaluate(args) -> None:
 
 
 def cmd_sensitivity(args) -> None:
-    from tqdm import tqdm
-
+    progress.note("sensitivity: the torch twin's derivatives of every output ...")
     from ..research import sensitivity
 
     strokes = sensitivity.select_strokes(args.config, args.stroke, args.trans, args.rot, args.phase)
     if args.draws == 1 or args.draws < 0:
         raise UsageError(f"--draws must be 0 (no C_D check) or >= 2 (got {args.draws})")
-    stages = 2 if args.draws > 0 else 1
-    with tqdm(total=stages, unit="stage", disable=not shows_progress(args)) as bar:
-        started = []
-
-        def progress(stage):
-            if started:  # the stage before is done
-                bar.update()
-            started.append(stage)
-            bar.set_description(stage)
-
-        table = sensitivity.sensitivity_table(
-            args.config, strokes, cd_check=args.draws > 0, draws=args.draws, progress=progress
-        )
-        bar.update(bar.total - bar.n)
+    table = sensitivity.sensitivity_table(
+        args.config,
+        strokes,
+        cd_check=args.draws > 0,
+        draws=args.draws,
+        progress=lambda stage: progress.note(f"  {stage}"),
+    )
     if args.out:
         io.write_json(Path(args.out) / "sensitivity.json", table)
         sensitivity.sensitivity_figure(table, Path(args.out) / "sensitivity.png")
     print(io.json_text(table) if args.json else sensitivity.sensitivity_text(table))
 
 
-def shows_progress(args) -> bool:
-    """Progress on a terminal, unless --quiet."""
-    return not getattr(args, "quiet", False) and sys.stdout.isatty()
-
-
 def cmd_optimize(args) -> None:
+    progress.note(f"optimize {args.reward}: Newton steps from {args.starts} starts ...")
     import gymnasium as gym
-    from tqdm import tqdm
 
     from ..research import optimize
 
     env = gym.make(
         "FrogSwim-v0", reward=args.reward, config=args.config, fixed_phase=args.fixed_phase
     )
-    with tqdm(
-        total=optimize.MAX_ITERATIONS,
-        desc="optimize",
-        unit="step",
-        disable=not shows_progress(args),
-    ) as bar:
+    with progress.bar(total=optimize.MAX_ITERATIONS, desc="Newton steps", unit="step") as bar:
 
-        def progress(iteration, best):
+        def report(iteration, best):
             bar.update(iteration - bar.n)
             bar.set_postfix(best=f"{best:.6g}")
 
-        result = optimize.episode_optimum(
-            env.unwrapped, starts=args.starts, grid=GRID, progress=progress
-        )
+        with progress.stage(f"Newton steps, then the {' x '.join(map(str, GRID))} grid"):
+            result = optimize.episode_optimum(
+                env.unwrapped, starts=args.starts, grid=GRID, progress=report
+            )
     result["reward_name"] = args.reward
     phase = "free" if args.fixed_phase is None else f"fixed at {args.fixed_phase:g}"
     heading = f"reward {args.reward} (one stroke from rest; phase {phase})"
@@ -317,6 +319,7 @@ def cmd_warmup(args) -> None:
     from ..compile.jit import cache_in_use, compile_counts
 
     batch = 256  # strokes, past the size from which the threaded kernel runs
+    progress.note("warmup: compiling (or loading) every kernel ...")
     start = time.perf_counter()
     model = load_model()
     model.simulate(0.5, 30.0)
@@ -344,6 +347,7 @@ def cmd_warmup(args) -> None:
 
 
 def cmd_experiment(args) -> None:
+    progress.note(f"experiment {args.config}: trials on Ray Tune ...")
     from frog_env.agents.experiment import run_experiment
 
     summary = run_experiment(args.config, args.out, address=args.address, num_cpus=args.num_cpus)
@@ -364,6 +368,7 @@ def cmd_biology(args) -> None:
     )
     command += " --ppo" if args.ppo else ""
     command += f" --ppo-timesteps {args.ppo_timesteps}" if args.ppo_timesteps else ""
+    command += f" --ioc --ioc-replicates {args.ioc_replicates}" if args.ioc else ""
     ppo = None
     if args.ppo:
         from ..agents.biology import ppo_subset
@@ -371,6 +376,12 @@ def cmd_biology(args) -> None:
         ppo = functools.partial(
             ppo_subset, config=args.config, timesteps=args.ppo_timesteps, seed=args.seed
         )
+    grid = " x ".join(map(str, args.grid))
+    progress.note(
+        f"biology: every objective over the {grid} grid, {args.replicates} replicates"
+        + (", then inverse optimal control" if args.ioc else "")
+        + " ..."
+    )
     result = write_report(
         load_model(args.config),
         args.out,
@@ -379,6 +390,8 @@ def cmd_biology(args) -> None:
         seed=args.seed,
         command=command,
         ppo=ppo,
+        ioc=args.ioc,
+        ioc_replicates=args.ioc_replicates,
     )
     print(
         f"wrote {Path(args.out) / 'biology.md'}, biology.json and figures in "
