@@ -34,7 +34,8 @@ def linear_width_moments(v_n, omega, base, slope, length, powers_of_r, power):
 
     still = omega == 0.0  # q is constant over the foot
     r_star = torch.where(still, 0.0, -v_n / torch.where(still, 1.0, omega))
-    r_star = torch.minimum(torch.clamp(r_star, min=0.0), length)
+    tip = torch.as_tensor(length, dtype=r_star.dtype, device=r_star.device)
+    r_star = torch.minimum(torch.clamp(r_star, min=0.0), tip)
     sign_base, sign_tip = torch.sign(v_n), torch.sign(v_n + omega * length)
     out = []
     for k in powers_of_r:
