@@ -382,3 +382,23 @@ def test_bad_per_stroke_parameters_get_one_line_errors(twin):
         twin.simulate(0.5, 30.0, params={"foot.width": 0.01})
     with pytest.raises(ValueError, match="do not broadcast"):
         twin.simulate(torch.zeros(2), 30.0, params={"body.mass": torch.ones(3)})
+
+
+@pytest.mark.parametrize("switch", ["shipped", "velocity_reference body"])
+def test_per_stroke_parameters_agree_with_the_kernels_own(switch):
+    """The same `params` given to the compiled model's `simulate` (issue 24) and to the
+    twin's: every parameter of PARAMETERS drawn per stroke, every summary to 1e-9."""
+    import inspect
+
+    model = frog_env.load_model(SWITCHES[switch])
+    if "params" not in inspect.signature(model.simulate).parameters:
+        pytest.skip("the compiled model takes no per-stroke params yet")
+    twin = load_torch_model(SWITCHES[switch])
+    values, _ = drawn_parameters(twin, 40, seed=9)
+    trans, rot, phase, v0 = random_strokes(40, seed=10)
+    expected = model.simulate(0.7 * trans, rot, phase, v0, series=False, params=values)
+    got = twin.simulate(
+        0.7 * trans, rot, phase, v0, params={k: torch.tensor(v) for k, v in values.items()}
+    )
+    for name in SUMMARY_FIELDS:
+        assert_agrees(expected[name], got[name], name)
