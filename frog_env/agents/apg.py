@@ -21,7 +21,6 @@ objective). docs/torch_model.md measures the gradient's bias where the return is
 
 from __future__ import annotations
 
-import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -70,10 +69,12 @@ def make_policy(observation_size: int, action_size: int, net_arch=DEFAULT_NET_AR
 
 def checkpoints(run: Path) -> list[Path]:
     """The run's APG checkpoints, most timesteps first."""
+    from .run_folder import APG_CHECKPOINT
+
     found = [
         (int(m.group(1)), p)
         for p in (Path(run) / "checkpoints").glob("apg_*_steps.pt")
-        if (m := re.fullmatch(r"apg_(\d+)_steps\.pt", p.name))
+        if (m := APG_CHECKPOINT.fullmatch(p.name)) and not m.group(2)
     ]
     return [p for _, p in sorted(found, reverse=True)]
 
@@ -95,13 +96,24 @@ def save(path: Path, policy, optimizer) -> None:
 
 
 def load_policy(path: Path):
-    """The policy saved at `path` (model.pt or a checkpoint), and its whole saved state."""
+    """The policy saved at `path` (model.pt or a checkpoint), and its whole saved state; a
+    file it cannot read is a RunConfigError naming it."""
     import torch
 
-    state = torch.load(path, map_location="cpu", weights_only=True)
-    policy = make_policy(*state["sizes"], state["net_arch"])
-    policy.load_state_dict(state["policy"])
-    policy.num_timesteps = state["num_timesteps"]
+    from frog_env.config import shown
+
+    from .run_config import RunConfigError
+
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+        policy = make_policy(*state["sizes"], state["net_arch"])
+        policy.load_state_dict(state["policy"])
+        policy.num_timesteps = int(state["num_timesteps"])
+    except Exception as exc:  # noqa: BLE001 - whatever the reason, the file is unusable
+        reason = " ".join(str(exc).replace(str(path), path.name).split())
+        raise RunConfigError(
+            f"{path} is damaged ({shown(reason)[:160] or type(exc).__name__})"
+        ) from None
     return policy, state
 
 
@@ -125,35 +137,28 @@ def evaluate_policy(policy, env_kwargs: dict, episodes: int, seed: int) -> np.nd
 def train(
     config: dict,
     run: Path,
-    held,
-    continuing,
-    overwrite,
+    replaced: dict | None,
+    target: int | None,
     config_source,
     progress=True,
     callback=None,
 ):
-    """An APG run of the checked `config` in the run folder `run` (frog_env.agents.train
-    has checked the folder: `held` its run files, `continuing` a --resume). `callback(policy)`
-    is called after every update; the run stops early where it returns False."""
-    import shutil
-
+    """An APG run of the checked `config` in the locked run folder `run`, as
+    frog_env.agents.train has checked it: `replaced` the manifest of a run to replace
+    (--overwrite), `target` the run's step target where it continues (--resume).
+    `callback(policy)` is called after every update; the run stops early where it returns
+    False."""
     import torch
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
+    from frog_env.config import yaml_text
     from frog_env.env.tensor import TensorFrogSwimEnv
-    from frog_env.io import write_json, write_yaml
+    from frog_env.io import write_text
     from frog_env.progress import enabled as progress_shown
 
-    from .train import (
-        ENV_ID,
-        RunConfigError,
-        config_file,
-        linear_schedule_start,
-        previous_evaluations,
-        run_lock,
-        versions,
-    )
+    from .run_config import ENV_ID, RunConfigError, config_file, linear_schedule_start
+    from .run_folder import CONFIG, previous_evaluations, remove_run, write_manifest
 
     # 1. Envs: the tensor env on the twin for training, the compiled env for evaluation.
     env_kwargs = config.get("env_kwargs", {})
@@ -165,10 +170,10 @@ def train(
     sizes = (envs.single_observation_space.shape[0], envs.single_action_space.shape[0])
     steps_per_iteration = config["n_envs"] * strokes
 
-    # 2. Policy and optimiser: new, or the run's newest checkpoint on --resume.
+    # 2. Policy and optimiser: new, or the run's newest model of this run on --resume.
     torch.set_num_threads(config["torch_threads"])
     torch.manual_seed(config["seed"])
-    net_arch = config.get("policy_kwargs", {}).get("net_arch", DEFAULT_NET_ARCH)
+    net_arch = (config.get("policy_kwargs") or {}).get("net_arch", DEFAULT_NET_ARCH)
     policy = make_policy(*sizes, net_arch)
     start = linear_schedule_start(config["learning_rate"])
     rate = float(config["learning_rate"]) if start is None else start
@@ -177,12 +182,9 @@ def train(
         return rate if start is None else rate * (1.0 - timesteps / config["n_timesteps"])
 
     optimizer = torch.optim.Adam(policy.parameters(), lr=rate)
+    continuing = target is not None
     if continuing:
-        found = [p for p in [run / "model.pt", *checkpoints(run)] if p.exists()]
-        if not found:
-            raise RunConfigError(f"{run}: no checkpoint to resume from; --overwrite starts again")
-        newest = max(found, key=lambda p: load_policy(p)[0].num_timesteps)
-        policy, state = load_policy(newest)
+        policy, state = _newest(run, target)
         optimizer = torch.optim.Adam(policy.parameters(), lr=rate)
         optimizer.load_state_dict(state["optimizer"])
         if policy.num_timesteps > config["n_timesteps"]:
@@ -195,64 +197,94 @@ def train(
         k: list(v) for k, v in zip(("timesteps", "results", "ep_lengths"), logged, strict=True)
     }
 
-    with run_lock(run):
-        if overwrite:
-            for name in held:
-                shutil.rmtree(run / name) if (run / name).is_dir() else (run / name).unlink()
-        write_yaml(run / "config.yaml", config_file(config))
-        write_json(run / "meta.json", {**versions(), "config_source": str(config_source)})
-        writer = SummaryWriter(str(run / "tensorboard" / "apg"))
-        bar = tqdm(
-            total=config["n_timesteps"],
-            initial=policy.num_timesteps,
-            unit="step",
-            desc="apg",
-            disable=not (progress and progress_shown()),
+    # Everything is checked: now the folder changes (the manifest first, naming the files).
+    if replaced is not None:
+        remove_run(run, replaced)
+    config_text = yaml_text(config_file(config))
+    write_manifest(run, config_text, str(config_source), trained=None)
+    write_text(run / CONFIG, config_text)
+    writer = SummaryWriter(str(run / "tensorboard" / "apg_1"))
+    bar = tqdm(
+        total=config["n_timesteps"],
+        initial=policy.num_timesteps,
+        unit="step",
+        desc="apg",
+        disable=not (progress and progress_shown()),
+        file=sys.stderr,
+    )
+
+    # 3. Learn: whole episodes, their mean return ascended through the twin's strokes.
+    while policy.num_timesteps < config["n_timesteps"]:
+        iteration = policy.num_timesteps // steps_per_iteration  # seeds: a resume repeats
+        torch.manual_seed(config["seed"] * 1_000_003 + iteration)
+        obs, _ = envs.reset(seed=config["seed"] * 1_000_003 + iteration)
+        episode_return = 0.0
+        for _ in range(strokes):
+            action = policy(obs, noise=config["exploration_noise"])
+            obs, reward, *_ = envs.step(action)
+            episode_return = episode_return + reward
+        loss = -episode_return.mean()
+        for group in optimizer.param_groups:
+            group["lr"] = learning_rate(policy.num_timesteps)
+        optimizer.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), config["max_grad_norm"])
+        optimizer.step()
+        before = policy.num_timesteps
+        policy.num_timesteps += steps_per_iteration
+        bar.update(steps_per_iteration)
+        writer.add_scalar("rollout/ep_rew_mean", -loss.item(), policy.num_timesteps)
+
+        # 4. Evaluate (deterministic, in the compiled env) and checkpoint, as PPO runs do.
+        now = policy.num_timesteps
+        if now // config["eval_freq"] > before // config["eval_freq"]:
+            returns = evaluate_policy(policy, env_kwargs, config["n_eval_episodes"], config["seed"])
+            evaluations["timesteps"].append(now)
+            evaluations["results"].append(returns.tolist())
+            evaluations["ep_lengths"].append([strokes] * len(returns))
+            write_evaluations(run / "evaluations.npz", evaluations)
+            writer.add_scalar("eval/mean_reward", float(returns.mean()), now)
+        if now // config["checkpoint_freq"] > before // config["checkpoint_freq"]:
+            save(run / "checkpoints" / f"apg_{now}_steps.pt", policy, optimizer)
+        if callback is not None and callback(policy) is False:
+            break
+    bar.close()
+    writer.close()
+    save(run / "model.pt", policy, optimizer)
+    write_manifest(run, config_text, str(config_source), trained=policy.num_timesteps)
+    return policy
+
+
+def _newest(run: Path, target: int):
+    """The newest readable policy of the run (model.pt, then checkpoints) at most `target`
+    timesteps in, and its saved state; skipping newer ones is said in one line on stderr."""
+    from .run_config import RunConfigError
+
+    candidates = [run / "model.pt"] * (run / "model.pt").exists() + checkpoints(run)
+    skipped, found = [], []
+    for path in candidates:
+        try:
+            policy, state = load_policy(path)
+        except RunConfigError as exc:
+            skipped.append(f"{path.name}: {str(exc).split(' is damaged ', 1)[-1]}")
+            continue
+        if policy.num_timesteps > target:
+            skipped.append(f"{path.name}: {policy.num_timesteps} timesteps, past {target}")
+            continue
+        found.append((policy.num_timesteps, path, policy, state))
+    if not found:
+        reason = f" ({skipped[0]})" if skipped else ""
+        raise RunConfigError(
+            f"{run}: no readable checkpoint of this run{reason}; --overwrite starts it again"
+        )
+    steps, path, policy, state = max(found, key=lambda item: item[0])
+    if skipped:
+        print(
+            f"frogswim: warning: {len(skipped)} file(s) skipped ({skipped[0]}); "
+            f"resuming from {path}",
             file=sys.stderr,
         )
-
-        # 3. Learn: whole episodes, their mean return ascended through the twin's strokes.
-        while policy.num_timesteps < config["n_timesteps"]:
-            iteration = policy.num_timesteps // steps_per_iteration  # seeds: a resume repeats
-            torch.manual_seed(config["seed"] * 1_000_003 + iteration)
-            obs, _ = envs.reset(seed=config["seed"] * 1_000_003 + iteration)
-            episode_return = 0.0
-            for _ in range(strokes):
-                action = policy(obs, noise=config["exploration_noise"])
-                obs, reward, *_ = envs.step(action)
-                episode_return = episode_return + reward
-            loss = -episode_return.mean()
-            for group in optimizer.param_groups:
-                group["lr"] = learning_rate(policy.num_timesteps)
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(policy.parameters(), config["max_grad_norm"])
-            optimizer.step()
-            before = policy.num_timesteps
-            policy.num_timesteps += steps_per_iteration
-            bar.update(steps_per_iteration)
-            writer.add_scalar("rollout/ep_rew_mean", -loss.item(), policy.num_timesteps)
-
-            # 4. Evaluate (deterministic, in the compiled env) and checkpoint, as PPO runs do.
-            now = policy.num_timesteps
-            if now // config["eval_freq"] > before // config["eval_freq"]:
-                returns = evaluate_policy(
-                    policy, env_kwargs, config["n_eval_episodes"], config["seed"]
-                )
-                evaluations["timesteps"].append(now)
-                evaluations["results"].append(returns.tolist())
-                evaluations["ep_lengths"].append([strokes] * len(returns))
-                write_evaluations(run / "evaluations.npz", evaluations)
-                writer.add_scalar("eval/mean_reward", float(returns.mean()), now)
-            if now // config["checkpoint_freq"] > before // config["checkpoint_freq"]:
-                (run / "checkpoints").mkdir(exist_ok=True)
-                save(run / "checkpoints" / f"apg_{now}_steps.pt", policy, optimizer)
-            if callback is not None and callback(policy) is False:
-                break
-        bar.close()
-        writer.close()
-        save(run / "model.pt", policy, optimizer)
-    return policy
+    return policy, state
 
 
 def write_evaluations(path: Path, evaluations: dict[str, Any]) -> None:

@@ -18,7 +18,8 @@ from frog_env.io import atomic_path, write_json, write_text
 from frog_env.research.frogs import live_frogs
 
 from .policies import grid_search, rollout_return
-from .train import ENV_ID, load_run_config
+from .run_config import ENV_ID
+from .run_folder import load_saved_model, saved_config
 
 FROG_DRAWS = 200  # strokes drawn per frog from its mean +- s.d.
 
@@ -29,23 +30,35 @@ def load_agent(run: Path, algo: str):
         from .apg import load_policy
 
         return load_policy(run / "model.pt")[0]
-    from stable_baselines3 import PPO
-
-    return PPO.load(run / "model.zip", device="cpu")
+    return load_saved_model(run / "model.zip")
 
 
-def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
+def reward_optima(env_kwargs: dict, grid=(33, 33, 21)) -> dict:
+    """What a run of these env arguments is set beside: the grid optimum (`optimum`) and the
+    gradient optimum (`gradient_optimum`). Runs that share a reward and config share these
+    (`frogswim experiment` computes them once)."""
+    env = gym.make(ENV_ID, **env_kwargs)
+    return {
+        "optimum": grid_search(env, *grid),
+        "gradient_optimum": gradient_optimum_stroke(env.unwrapped),
+    }
+
+
+def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0, optima=None) -> dict:
+    """Evaluate the run in `run_dir`, against `optima` (`reward_optima` of its env
+    arguments, computed here if not given)."""
     run = Path(run_dir)
     if not any((run / name).exists() for name in ("model.zip", "model.pt")):
         raise FileNotFoundError(f"{run / 'model.zip'} not found: is {run} a finished training run?")
-    config = load_run_config(run / "config.yaml")
+    config = saved_config(run)
     env_kwargs = config.get("env_kwargs", {})
     env = gym.make(ENV_ID, **env_kwargs)
     task = env.unwrapped
     agent = load_agent(run, config["algo"])
 
     learned_return, learned_strokes = rollout_return(env, agent, seed=seed)
-    optimum = grid_search(env, *grid)
+    optima = reward_optima(env_kwargs, grid) if optima is None else optima
+    optimum = optima["optimum"]
     stroke = task.model.config.stroke
     max_trans, max_rot = stroke.max_translational_velocity, stroke.max_rotational_velocity
     rng = np.random.default_rng(seed)
@@ -91,7 +104,8 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0) -> dict:
         "ratio": learned_return / optimum["reward"] if optimum["reward"] else None,
         "frogs": frogs,
     }
-    result["gradient_optimum"] = gradient_optimum_stroke(task)
+    if "gradient_optimum" in optima:
+        result["gradient_optimum"] = optima["gradient_optimum"]
     if result["strokes_per_episode"] > 1:
         # The grid optimum is the best constant stroke; a policy may do better by reacting to
         # its speed (for negative rewards "better" is a ratio below 1: report the gain).
