@@ -14,7 +14,8 @@ torch = pytest.importorskip("torch")
 
 from frog_env.env import FrogSwimVectorEnv  # noqa: E402
 from frog_env.env.rewards import REWARDS, RewardTerms, Step  # noqa: E402
-from frog_env.env.tensor import TensorFrogSwimEnv, torch_build  # noqa: E402
+from frog_env.env.tensor import TensorFrogSwimEnv  # noqa: E402
+from frog_env.env.torch_builds import torch_build  # noqa: E402
 from frog_env.model import glide, load_model  # noqa: E402
 
 torch.set_num_threads(1)
@@ -24,7 +25,32 @@ TASKS = {  # sprint, rhythm, and the rewards that read the leg's work
     "rhythm": dict(reward="distance_per_time", strokes=5, glide_action=True, max_glide=0.5),
     "work": dict(reward="distance_per_work", strokes=3, glide_duration=0.1),
     "capped": dict(reward="power_limited_peak_velocity", strokes=2, fixed_phase=0.1),
+    # Gymnasium's TimeLimit: episodes truncated before their last stroke.
+    "truncated": dict(
+        reward="target_speed",
+        strokes=5,
+        glide_duration=0.1,
+        start_speed=(0.0, 0.3),
+        max_episode_steps=3,
+    ),
+    # Domain randomisation: frogs drawn per episode (the glide's parameters among them),
+    # observed; and frogs set by set_params.
+    "randomized": dict(
+        reward="distance_per_time",
+        strokes=3,
+        glide_action=True,
+        start_speed=(0.0, 0.2),
+        randomize={
+            "foot.length": (0.032, 0.04),
+            "body.mass": (0.02, 0.03),
+            "body.drag_coefficient": (0.1, 0.3),
+            "stroke.duration": (0.036, 0.0407),
+        },
+        observe_params=True,
+    ),
+    "set_params": dict(reward="distance", strokes=2, glide_duration=0.05),
 }
+SET_PARAMS = {"foot.length": [0.033, 0.035, 0.037, 0.04], "fluid.density": 1010.0}
 TOLERANCE = 1e-9
 
 
@@ -59,6 +85,10 @@ def run_both(task, mode, steps, n=6, seed=3):
     options = TASKS[task]
     numba_env = FrogSwimVectorEnv(n, autoreset_mode=mode, **options)
     tensor_env = TensorFrogSwimEnv(n, autoreset_mode=mode, **options)
+    if task == "set_params":  # the first n frogs' values, the rest the model's
+        values = {k: v if np.isscalar(v) else v[:n] for k, v in SET_PARAMS.items()}
+        numba_env.set_params(values, indices=np.arange(min(n, 4)))
+        tensor_env.set_params(values, indices=np.arange(min(n, 4)))
     rng = np.random.default_rng(seed)
     obs, info = numba_env.reset(seed=seed)
     t_obs, t_info = tensor_env.reset(seed=seed)
@@ -93,6 +123,8 @@ def run_both(task, mode, steps, n=6, seed=3):
             assert_close(ours, theirs, f"step {k}: {name}")
         assert_same_info(t_result[4], result[4], f"step {k}: info")
         assert_close(tensor_env.speeds, numba_env.speeds, f"step {k}: speeds")
+        for key, values in numba_env.params.items():
+            assert_close(tensor_env.params[key], values, f"step {k}: params[{key!r}]")
 
 
 def test_steps_match_the_numba_vector_env_briefly():
@@ -103,7 +135,7 @@ def test_steps_match_the_numba_vector_env_briefly():
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("task", list(TASKS))
 def test_steps_match_the_numba_vector_env_over_100_steps(task, mode):
-    run_both(task, mode, steps=100, n=4 if task in ("work", "capped") else 6)
+    run_both(task, mode, steps=100, n=4 if task in ("work", "capped", "set_params") else 6)
 
 
 def test_torch_builds_of_the_formulas_match_the_compiled_ones():
@@ -152,6 +184,20 @@ def test_returns_are_differentiable_through_the_episode():
     (gradient,) = torch.autograd.grad(total[0], first)
     central = (total[1::2] - total[2::2]).detach() / (2 * step)
     np.testing.assert_allclose(gradient.numpy(), central.numpy(), rtol=1e-5, atol=1e-9)
+
+
+def test_truncation_and_frogs_match_the_numba_vector_env_briefly():
+    run_both("truncated", AutoresetMode.SAME_STEP, steps=8, n=3)
+    run_both("randomized", AutoresetMode.NEXT_STEP, steps=8, n=3)
+    run_both("set_params", AutoresetMode.DISABLED, steps=8, n=3)
+
+
+def test_a_frog_the_twin_cannot_vary_is_refused():
+    with pytest.raises(ValueError, match="randomize: body.length is not one the torch twin"):
+        TensorFrogSwimEnv(2, randomize={"body.length": (0.04, 0.05)})
+    envs = TensorFrogSwimEnv(2)
+    with pytest.raises(ValueError, match="set_params: leg.hip_lateral_offset is not one"):
+        envs.set_params({"leg.hip_lateral_offset": 0.01})
 
 
 def test_bad_actions_get_one_line_errors():
