@@ -47,7 +47,8 @@ SWITCHES = {
     "segment_inertia paper": {"leg": {"segment_inertia": "paper"}},
     "velocity_reference body": {"readings": {"velocity_reference": "body"}},
 }
-SPRINT = dict(reward="target_speed", strokes=5, glide_duration=0.1)
+# Every step a stroke (SAME_STEP: no reset-only steps in either env's count).
+SPRINT = dict(reward="target_speed", strokes=5, glide_duration=0.1, autoreset_mode="SameStep")
 
 
 def alternate(runs, repeats, n):

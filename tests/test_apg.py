@@ -80,6 +80,35 @@ def test_a_run_folder_as_ppo_runs_have_and_a_reproducible_resume(tmp_path, capsy
 
 
 @pytest.mark.slow
+def test_a_finished_run_is_kept_and_overwrite_removes_only_its_files(tmp_path, capsys):
+    """The same command again keeps a finished APG run (as a PPO run's); --overwrite
+    deletes what the manifest names, APG's checkpoints among them, and nothing else."""
+    config = write_config(tmp_path / "apg.yaml", {"n_timesteps": 6})
+    run = tmp_path / "run"
+    assert main(["train", "--config", str(config), "--out", str(run), "--quiet"]) == 0
+    trained = (run / "model.pt").stat().st_mtime_ns
+    assert main(["train", "--config", str(config), "--out", str(run), "--quiet"]) == 0
+    assert "holds this run, trained to 6 timesteps: kept" in capsys.readouterr().out
+    assert (run / "model.pt").stat().st_mtime_ns == trained
+    assert json.loads((run / "meta.json").read_text())["trained_timesteps"] == 6
+    (run / "checkpoints" / "notes.txt").write_text("mine")
+    changed = write_config(tmp_path / "apg2.yaml", {"n_timesteps": 4})
+    assert main(["train", "--config", str(changed), "--out", str(run), "--quiet"]) == 2
+    assert "--overwrite replaces it" in capsys.readouterr().err
+    overwrite = ["--overwrite", "--quiet"]
+    assert main(["train", "--config", str(changed), "--out", str(run), *overwrite]) == 0
+    assert [p.name for p in checkpoints(run)] == []  # 4 steps: no checkpoint (every 6)
+    assert (run / "checkpoints" / "notes.txt").read_text() == "mine"
+    assert load_policy(run / "model.pt")[0].num_timesteps == 4
+
+
+def test_a_damaged_model_is_named(tmp_path):
+    (tmp_path / "model.pt").write_bytes(b"not a torch file")
+    with pytest.raises(RunConfigError, match=r"model.pt is damaged"):
+        load_policy(tmp_path / "model.pt")
+
+
+@pytest.mark.slow
 def test_the_return_rises_to_near_the_best_stroke(tmp_path):
     """Peak velocity, one stroke from rest: 40 updates of one stroke each bring the policy's
     stroke within 2 % of the grid optimum (1.100 m/s at the box's corner)."""
