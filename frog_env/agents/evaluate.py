@@ -24,29 +24,37 @@ from .run_folder import load_saved_model, saved_config
 FROG_DRAWS = 200  # strokes drawn per frog from its mean +- s.d.
 
 
+def load_agent(run: Path, algo: str):
+    """The run's trained policy, with SB3's `predict`: PPO's model.zip or APG's model.pt."""
+    if algo == "apg":
+        from .apg import load_policy
+
+        return load_policy(run / "model.pt")[0]
+    return load_saved_model(run / "model.zip")
+
+
 def reward_optima(env_kwargs: dict, grid=(33, 33, 21)) -> dict:
-    """What a run of these env arguments is set beside: the grid optimum (`optimum`) and,
-    where it applies, the gradient optimum (`gradient_optimum`). Runs that share a reward and
-    config share these (`frogswim experiment` computes them once)."""
+    """What a run of these env arguments is set beside: the grid optimum (`optimum`) and the
+    gradient optimum (`gradient_optimum`). Runs that share a reward and config share these
+    (`frogswim experiment` computes them once)."""
     env = gym.make(ENV_ID, **env_kwargs)
-    optima = {"optimum": grid_search(env, *grid)}
-    gradient = gradient_optimum_stroke(env.unwrapped, env_kwargs)
-    if gradient is not None:
-        optima["gradient_optimum"] = gradient
-    return optima
+    return {
+        "optimum": grid_search(env, *grid),
+        "gradient_optimum": gradient_optimum_stroke(env.unwrapped),
+    }
 
 
 def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0, optima=None) -> dict:
     """Evaluate the run in `run_dir`, against `optima` (`reward_optima` of its env
     arguments, computed here if not given)."""
     run = Path(run_dir)
-    if not (run / "model.zip").exists():
+    if not any((run / name).exists() for name in ("model.zip", "model.pt")):
         raise FileNotFoundError(f"{run / 'model.zip'} not found: is {run} a finished training run?")
     config = saved_config(run)
     env_kwargs = config.get("env_kwargs", {})
     env = gym.make(ENV_ID, **env_kwargs)
     task = env.unwrapped
-    agent = load_saved_model(run / "model.zip")
+    agent = load_agent(run, config["algo"])
 
     learned_return, learned_strokes = rollout_return(env, agent, seed=seed)
     optima = reward_optima(env_kwargs, grid) if optima is None else optima
@@ -78,6 +86,7 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0, optima=None)
     first = learned_strokes[0]
     result = {
         "run": str(run),
+        "algo": config["algo"],
         "reward": env_kwargs.get("reward", "peak_velocity"),
         "env_kwargs": env_kwargs,
         "strokes_per_episode": task.strokes_per_episode,
@@ -107,19 +116,15 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0, optima=None)
     return result
 
 
-def gradient_optimum_stroke(task, env_kwargs: dict) -> dict | None:
-    """The torch twin's gradient-ascent optimum (frog_env.research.optimize) of a one-stroke
-    episode from rest, as a stroke with its reward; None for other episodes and rewards."""
-    from frog_env.research.optimize import REWARDS, gradient_optimum
+def gradient_optimum_stroke(task) -> dict:
+    """The best constant stroke (and glide) of the run's episode by Newton steps on the
+    compiled model (frog_env.research.optimize.episode_optimum), unconfined to the grid."""
+    from frog_env.research.optimize import episode_optimum
 
-    reward = env_kwargs.get("reward", "peak_velocity")
-    from_rest = env_kwargs.get("start_speed", 0.0) == 0.0
-    if task.strokes_per_episode != 1 or not from_rest or reward not in REWARDS:
-        return None
-    found = gradient_optimum(reward, task.model.config, env_kwargs.get("fixed_phase"))
+    found = episode_optimum(task)
     return {
         **found["stroke"],
-        "reward": found["compiled_reward_value"],
+        "reward": found["reward"],
         "evaluations": found["evaluations"],
         "seconds": found["seconds"],
     }
@@ -201,11 +206,12 @@ def evaluation_markdown(r: dict) -> str:
             f"| {ratio} |"
         )
 
-    lines.append(row("learned (PPO, deterministic)", r["learned"], r["learned"]["reward"]))
+    learned = f"learned ({r.get('algo', 'ppo').upper()}, deterministic)"
+    lines.append(row(learned, r["learned"], r["learned"]["reward"]))
     lines.append(row("grid optimum (best constant stroke)", r["optimum"], opt))
     if "gradient_optimum" in r:
         g = r["gradient_optimum"]
-        lines.append(row("gradient optimum (torch twin, frogswim optimize)", g, g["reward"]))
+        lines.append(row("gradient optimum (Newton steps, frogswim optimize)", g, g["reward"]))
     for f in r["frogs"]:
         lines.append(row(f"live frog {f['frog']} (mean stroke)", f, f["reward"]))
     lines += [

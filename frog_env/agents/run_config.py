@@ -3,7 +3,9 @@
 A training config is an RL Baselines3 Zoo hyperparameter file as it is (docs/runs.md): its
 `FrogSwim-v0` block is RL Zoo's (`env_kwargs`, `n_envs`, `n_timesteps`, `policy`,
 `policy_kwargs` and PPO's own arguments), its `frogswim` block the run's settings, which RL
-Zoo takes as flags. `read_run_config` gives the `TrainingConfig`; `load_run_config` its flat
+Zoo takes as flags. With `algo: apg` in the `frogswim` block the run is APG's
+(`frog_env.agents.apg`): the `FrogSwim-v0` block holds APG's arguments instead of PPO's, and
+no `policy`. `read_run_config` gives the `TrainingConfig`; `load_run_config` its flat
 dict (both blocks' keys side by side), which the rest of the agents read. Every bad key or
 value is one `RunConfigError` line naming the file and the key.
 """
@@ -26,6 +28,7 @@ ENV_ID = "FrogSwim-v0"
 RUN_SECTION = "frogswim"
 SCHEDULED = {"learning_rate", "clip_range", "clip_range_vf"}  # RL Zoo's lin_<start> allowed
 MAX_INTEGER = 2**63  # numpy's and torch's integers
+ALGORITHMS = ("ppo", "apg")  # the run section's `algo`: PPO (SB3) or APG (frog_env.agents.apg)
 
 
 class RunConfigError(ConfigError):
@@ -45,6 +48,7 @@ class RunSettings:
     n_eval_episodes: int = _integer(1, "episodes per evaluation (--eval-episodes)", 4)
     checkpoint_freq: int = _integer(1, "timesteps between checkpoints (--save-freq)", 4096)
     torch_threads: int = _integer(1, "torch threads (--num-threads)", 1)
+    algo: str = field(default="ppo", metadata={"doc": f"one of {', '.join(ALGORITHMS)}"})
 
 
 RUN_DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunSettings)}
@@ -52,17 +56,20 @@ RUN_DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunSettings)}
 
 @dataclass(frozen=True)
 class TrainingConfig:
-    """The `FrogSwim-v0` block: RL Zoo's keys, and PPO's own arguments in `ppo`."""
+    """The `FrogSwim-v0` block: RL Zoo's keys, and PPO's (or APG's) own arguments in `ppo`."""
 
     n_envs: int = _integer(1, "envs stepped together")
     n_timesteps: int = _integer(1, "timesteps to train")
-    policy: str = field(metadata={"doc": "SB3 policy name, e.g. MlpPolicy"})
+    policy: str | None = field(
+        default=None, metadata={"doc": "SB3 policy name, e.g. MlpPolicy (PPO's runs only)"}
+    )
     env_kwargs: dict | None = field(
         default=None, metadata={"doc": "gym.make's FrogSwim-v0 options"}
     )
     policy_kwargs: dict | None = field(default=None, metadata={"doc": "the policy's arguments"})
     ppo: dict = field(
-        default_factory=dict, metadata={"doc": "PPO's arguments, by their defaults' types"}
+        default_factory=dict,
+        metadata={"doc": "PPO's (or APG's) arguments, by their defaults' types"},
     )
     run: RunSettings = field(default_factory=RunSettings, metadata={"doc": "the frogswim block"})
 
@@ -77,11 +84,11 @@ class TrainingConfig:
 
 
 ZOO_KEYS = {f.name for f in dataclasses.fields(TrainingConfig)} - {"ppo", "run"}
-REQUIRED = {
+REQUIRED = {"policy"} | {
     f.name
     for f in dataclasses.fields(TrainingConfig)
     if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
-}
+}  # and APG's runs need no policy
 
 
 def ppo_defaults() -> dict[str, Any]:
@@ -94,6 +101,13 @@ def ppo_defaults() -> dict[str, Any]:
         for k, p in inspect.signature(PPO.__init__).parameters.items()
         if k not in skip and not k.startswith("_")
     }
+
+
+def apg_defaults() -> dict[str, Any]:
+    """APG's own arguments and their defaults (frog_env.agents.apg)."""
+    from .apg import DEFAULTS
+
+    return dict(DEFAULTS)
 
 
 def checked_integer(where: str, value: Any, low: int) -> int:
@@ -167,15 +181,20 @@ def read_run_config(source: str | Path | Mapping) -> TrainingConfig:
     name = str(source) if not isinstance(source, Mapping) else "training config"
     data = source if isinstance(source, Mapping) else read_yaml(source, "training config")
     block, run = _blocks(data, name)
-    ppo = ppo_defaults()
+    algo = run.get("algo", "ppo")
+    if algo not in ALGORITHMS:
+        raise RunConfigError(
+            f"{name}: {RUN_SECTION}.algo must be one of {', '.join(ALGORITHMS)} (got {shown(algo)})"
+        )
+    ppo = ppo_defaults() if algo == "ppo" else apg_defaults()
     _unknown(
         set(block) - ZOO_KEYS - set(ppo),
         name,
         ENV_ID,
-        f"RL Zoo keys {', '.join(sorted(ZOO_KEYS))}, or a PPO argument; run settings go in "
-        f"{RUN_SECTION}",
+        f"RL Zoo keys {', '.join(sorted(ZOO_KEYS))}, or a {algo.upper()} argument; run "
+        f"settings go in {RUN_SECTION}",
     )
-    missing = REQUIRED - set(block)
+    missing = (REQUIRED if algo == "ppo" else REQUIRED - {"policy"}) - set(block)
     if missing:
         raise RunConfigError(f"{name}: missing key(s) {', '.join(sorted(missing))} in {ENV_ID}")
     _unknown(set(run) - set(RUN_DEFAULTS), name, RUN_SECTION, f"known: {', '.join(RUN_DEFAULTS)}")
@@ -184,6 +203,7 @@ def read_run_config(source: str | Path | Mapping) -> TrainingConfig:
             f"{name}: {RUN_SECTION}.{f.name}", run.get(f.name, f.default), f.metadata["low"]
         )
         for f in dataclasses.fields(RunSettings)
+        if "low" in f.metadata
     }
     values = {}
     for f in dataclasses.fields(TrainingConfig):
@@ -202,7 +222,9 @@ def read_run_config(source: str | Path | Mapping) -> TrainingConfig:
     arguments = {k: v for k, v in block.items() if k in ppo}
     for key, value in arguments.items():
         _check_ppo_value(f"{name}: {ENV_ID}.{key}", value, ppo[key])
-    return TrainingConfig(**values, ppo=arguments, run=RunSettings(**settings))
+    if algo == "apg":  # APG reads all its arguments from the config
+        arguments = {**ppo, **arguments}
+    return TrainingConfig(**values, ppo=arguments, run=RunSettings(**settings, algo=algo))
 
 
 def load_run_config(source: str | Path | Mapping) -> dict[str, Any]:

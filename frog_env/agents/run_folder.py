@@ -38,6 +38,7 @@ RUN_FILES = (
     "tensorboard",
     "evaluations.npz",
     "model.zip",
+    "model.pt",  # an APG run's model (frog_env.agents.apg)
     "learning_curve.png",  # frogswim train's plot of evaluations.npz
     "evaluation.json",
     "evaluation.md",
@@ -45,7 +46,8 @@ RUN_FILES = (
 )
 EXPERIMENT_FILES = ("experiment.yaml", "trials", "tune")  # `frogswim experiment`'s
 CHECKPOINT = re.compile(r"\.?ppo_(\d+)_steps\.zip(\..*\.tmp\.zip)?")  # and its temporaries
-TENSORBOARD_RUN = re.compile(r"ppo_\d+")  # SB3's folder of one `learn`
+APG_CHECKPOINT = re.compile(r"\.?apg_(\d+)_steps\.pt(\..*\.tmp\.pt)?")
+TENSORBOARD_RUN = re.compile(r"(ppo|apg)_\d+")  # SB3's (or APG's) folder of one `learn`
 VERSIONED = ("frog_env", "stable_baselines3", "torch")
 
 
@@ -144,9 +146,9 @@ def remove_run(run: Path, meta: dict[str, Any]) -> None:
         if name not in RUN_FILES or not (path.exists() or path.is_symlink()):
             continue
         if name in ("checkpoints", "tensorboard") and path.is_dir() and not path.is_symlink():
-            pattern = CHECKPOINT if name == "checkpoints" else TENSORBOARD_RUN
+            patterns = (CHECKPOINT, APG_CHECKPOINT) if name == "checkpoints" else (TENSORBOARD_RUN,)
             for entry in path.iterdir():
-                if pattern.fullmatch(entry.name):
+                if any(pattern.fullmatch(entry.name) for pattern in patterns):
                     shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
             if not any(path.iterdir()):
                 path.rmdir()

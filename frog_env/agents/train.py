@@ -17,6 +17,8 @@ envs -> PPO -> callbacks -> learn -> save. A run folder (`run_folder`) holds `co
 written before the config, the env and PPO's arguments are checked. A folder holding a run
 is kept if it is this run, finished (the same command again does nothing), continued
 (`--resume`: the same run, to its target or `--timesteps`), or replaced (`--overwrite`).
+A config with `algo: apg` trains by analytic policy gradients (`frog_env.agents.apg`) from
+the same config and folder checks, into the same kind of folder (`model.pt` for `model.zip`).
 """
 
 from __future__ import annotations
@@ -74,6 +76,7 @@ def train(
     overwrite: bool = False,
     progress: bool = True,
     callback=None,
+    algo: str | None = None,
 ):
     # 1. Config: the file's blocks, with the command line's overrides (`given`).
     config, given = load_run_config(config_source), set()
@@ -83,6 +86,8 @@ def train(
     if seed is not None:
         config["seed"] = checked_integer("seed", seed, 0)
         given.add("seed")
+    if algo is not None and algo != config["algo"]:
+        raise RunConfigError(f"--algo {algo}: the config trains {config['algo']} (its algo)")
     run = checked_out_dir(out_dir)
 
     # 2. Run folder, locked before it is looked at: a new run, this run kept or continued,
@@ -94,6 +99,13 @@ def train(
         continuing = resume and held is not None
         if continuing:
             saved = check_same_run(run, config, given)
+        if config["algo"] == "apg":  # the same folder, trained by frog_env.agents.apg
+            from .apg import train as train_apg
+
+            target = max(saved["n_timesteps"], config["n_timesteps"]) if continuing else None
+            return train_apg(
+                config, run, held if overwrite else None, target, config_source, progress, callback
+            )
 
         # 3. Envs: the batched FrogSwim-v0 behind SB3's VecEnv interface.
         env, eval_env = _envs(config)
@@ -169,16 +181,22 @@ def _finished_run(run: Path, held: dict, config: dict, given: set):
     wanted = dict(config)
     check_same_run(run, wanted, given | {"n_timesteps"})  # the target is this command's
     trained, target = held.get("trained_timesteps"), wanted["n_timesteps"]
-    if trained != target or not (run / "model.zip").exists():
+    model_file = run / ("model.pt" if config["algo"] == "apg" else "model.zip")
+    if trained != target or not model_file.exists():
         at = "unfinished" if trained is None else f"at {trained} timesteps"
         raise RunConfigError(
             f"{run} holds this run, {at} of {target}: --resume continues it, "
             "--overwrite replaces it"
         )
-    model = load_saved_model(run / "model.zip")
+    if config["algo"] == "apg":
+        from .apg import load_policy
+
+        model = load_policy(model_file)[0]
+    else:
+        model = load_saved_model(model_file)
     if model.num_timesteps != target:
         raise RunConfigError(
-            f"{run / 'model.zip'} holds {model.num_timesteps} timesteps, its manifest "
+            f"{model_file} holds {model.num_timesteps} timesteps, its manifest "
             f"{trained}: --overwrite trains the run again"
         )
     print(

@@ -32,6 +32,7 @@ SERIES_COLUMNS = (
 
 
 IMPULSE_PARTS = ("total", "translational", "rotational", "drag", "added_mass")
+GRID = (33, 33, 21)  # the exhaustive grid of trans x rot x phase that optimize compares with
 
 
 class UsageError(Exception):
@@ -244,7 +245,7 @@ def cmd_reproduce(args) -> None:
 
 
 def cmd_train(args) -> None:
-    progress.note(f"train: PPO from {args.config} into {args.out} ...")
+    progress.note(f"train: {args.algo or 'the algorithm'} of {args.config} into {args.out} ...")
     from frog_env.agents.curves import learning_curve
     from frog_env.agents.train import train
 
@@ -256,9 +257,11 @@ def cmd_train(args) -> None:
         resume=args.resume,
         overwrite=args.overwrite,
         progress=progress.enabled(),
+        algo=args.algo,
     )
     curve = learning_curve(args.out)
-    print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / 'model.zip'}")
+    saved = "model.zip" if (Path(args.out) / "model.zip").exists() else "model.pt"
+    print(f"trained {model.num_timesteps} timesteps; model in {Path(args.out) / saved}")
     if curve is not None:
         print(f"learning curve: {curve}")
     print(f"TensorBoard logs: tensorboard --logdir {Path(args.out) / 'tensorboard'}")
@@ -268,7 +271,7 @@ def cmd_evaluate(args) -> None:
     run = Path(args.run_dir)
     if not run.is_dir():
         raise UsageError(f"{run}: no such folder (a run folder of frogswim train --out)")
-    if not (run / "model.zip").is_file():
+    if not any((run / name).is_file() for name in ("model.zip", "model.pt")):
         raise UsageError(f"{run} holds no model.zip: is it a finished frogswim train run?")
     progress.note(f"evaluate {run}: the learned stroke, the grid and gradient optima ...")
     from frog_env.agents.evaluate import evaluate
@@ -289,7 +292,11 @@ def cmd_sensitivity(args) -> None:
     if args.draws == 1 or args.draws < 0:
         raise UsageError(f"--draws must be 0 (no C_D check) or >= 2 (got {args.draws})")
     table = sensitivity.sensitivity_table(
-        args.config, strokes, cd_check=args.draws > 0, draws=args.draws
+        args.config,
+        strokes,
+        cd_check=args.draws > 0,
+        draws=args.draws,
+        progress=lambda stage: progress.note(f"  {stage}"),
     )
     if args.out:
         io.write_json(Path(args.out) / "sensitivity.json", table)
@@ -298,11 +305,28 @@ def cmd_sensitivity(args) -> None:
 
 
 def cmd_optimize(args) -> None:
-    progress.note(f"optimize {args.reward}: gradient ascent from {args.starts} starts ...")
+    progress.note(f"optimize {args.reward}: Newton steps from {args.starts} starts ...")
+    import gymnasium as gym
+
     from ..research import optimize
 
-    result = optimize.optimize(args.reward, args.config, args.fixed_phase, args.starts)
-    print(io.json_text(result) if args.json else optimize.optimize_text(result))
+    env = gym.make(
+        "FrogSwim-v0", reward=args.reward, config=args.config, fixed_phase=args.fixed_phase
+    )
+    with progress.bar(total=optimize.MAX_ITERATIONS, desc="Newton steps", unit="step") as bar:
+
+        def report(iteration, best):
+            bar.update(iteration - bar.n)
+            bar.set_postfix(best=f"{best:.6g}")
+
+        with progress.stage(f"Newton steps, then the {' x '.join(map(str, GRID))} grid"):
+            result = optimize.episode_optimum(
+                env.unwrapped, starts=args.starts, grid=GRID, progress=report
+            )
+    result["reward_name"] = args.reward
+    phase = "free" if args.fixed_phase is None else f"fixed at {args.fixed_phase:g}"
+    heading = f"reward {args.reward} (one stroke from rest; phase {phase})"
+    print(io.json_text(result) if args.json else optimize.optimum_text(result, heading))
 
 
 def cmd_codesign(args) -> None:

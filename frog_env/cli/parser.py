@@ -131,12 +131,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=commands.cmd_reproduce, extras=("analysis",))
 
-    p = sub.add_parser("train", help="train PPO from an RL Zoo hyperparameter file")
+    p = sub.add_parser("train", help="train PPO (or APG) from an RL Zoo hyperparameter file")
     p.add_argument(
         "--config",
         required=True,
         type=_config_file,
-        help="a path or a shipped name, e.g. ppo_peak_velocity (frogswim configs)",
+        help="a path or a shipped name, e.g. ppo_peak_velocity or apg_sprint (frogswim configs)",
+    )
+    p.add_argument(
+        "--algo",
+        choices=("ppo", "apg"),
+        help="the algorithm the config must train (its frogswim.algo; default: the config's)",
     )
     p.add_argument("--timesteps", type=_at_least(1), help="override the config's n_timesteps")
     p.add_argument("--seed", type=_at_least(0), help="override the config's seed (default 0)")
@@ -214,17 +219,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="write sensitivity.json and sensitivity.png here")
     p.set_defaults(func=commands.cmd_sensitivity, extras=("agents",))
 
-    p = sub.add_parser("optimize", help="gradient-ascent optimal stroke vs the grid (torch)")
+    p = sub.add_parser("optimize", help="the optimal stroke by Newton steps vs the exhaustive grid")
     _add_config_argument(p)
     p.add_argument(
-        "--reward", required=True, help="peak_velocity, glide_velocity, efficiency or distance"
+        "--reward", required=True, help="any reward of FrogSwim-v0 (one stroke from rest)"
     )
     p.add_argument(
         "--fixed-phase", type=float, help="hold the phase (default: free in [-0.5, 0.5])"
     )
-    p.add_argument("--starts", type=_at_least(1), default=8, help="batched starting strokes")
+    p.add_argument(
+        "--starts", type=_at_least(1), default=8, help="starts: the best local maxima of a grid"
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.set_defaults(func=commands.cmd_optimize, extras=("agents",))
+    p.set_defaults(func=commands.cmd_optimize)
 
     _add_codesign_parser(sub)
 
