@@ -84,12 +84,13 @@ def test_the_body_reading_moves_the_reported_velocity_only():
     relative to the body through the stroke (P_legs < 0), so the body point runs ahead of
     the COM: a higher peak and glide velocity."""
     strokes = [torch.tensor(x) for x in random_strokes(50, seed=5)]
-    com = load_torch_model().simulate(*strokes)
+    com = load_torch_model({"readings": {"velocity_reference": "com"}}).simulate(*strokes)
     body = load_torch_model(SWITCHES["velocity_reference body"]).simulate(*strokes)
     for name in ("distance", "impulse_total", "peak_thrust", "joint_work"):
         torch.testing.assert_close(com[name], body[name], rtol=1e-14, atol=0.0)
     assert (body.peak_velocity > com.peak_velocity).all()
     assert (body.glide_velocity > com.glide_velocity).all()
+    torch.testing.assert_close(body.end_velocity, com.glide_velocity, rtol=1e-14, atol=0.0)
 
 
 def test_every_summary_agrees_with_the_kernel_on_the_paper_strokes(pair):

@@ -269,7 +269,7 @@ class TensorFrogSwimEnv(FrogSwimVectorEnv):
         done = self._strokes_done + 1
         terminated = done >= t.strokes
         glide_time = torch.where(terminated, torch.zeros_like(glide_time), glide_time)
-        end_speed, glide_distance = self._glide(s.glide_velocity, glide_time, p)
+        end_speed, glide_distance = self._glide(s.end_velocity, glide_time, p)
         swum = s.distance + glide_distance
         time = p.duration + glide_time
         e = self._episode

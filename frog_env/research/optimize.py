@@ -38,6 +38,11 @@ MAX_ITERATIONS = 40
 RADIUS = 0.1  # first trust radius, in the box scaled to [0, 1]
 ACCEPT = 0.05  # a step is kept where the rise is >= this fraction of the predicted rise
 TOLERANCE = 1e-13  # relative: a start stops where the model predicts no larger rise
+# Points a side of the starts' grid. The power-capped speed is a ridge with a kink along the
+# cap, where Newton stops at the first point of it a start reaches: from a 9-point grid's
+# maxima that point lay below 0.999 of the exhaustive grid's best at the shipped fit
+# (tests/test_torch_tools.py), and the finer grid's few thousand strokes cost ~0.1 s.
+COARSE_GRID = 17
 SMALLEST_RADIUS = 1e-7  # or where its trust radius shrinks below this (at a kink, steps fail)
 
 
@@ -148,7 +153,7 @@ def maximize(
     low,
     high,
     starts: int = 8,
-    grid: int = 9,
+    grid: int = COARSE_GRID,
     progress: Callable[[int, float], None] | None = None,
     initial=None,
 ) -> dict[str, Any]:

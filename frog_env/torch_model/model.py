@@ -247,6 +247,7 @@ class TorchFrogModel:
             "peak_velocity": peak,
             "peak_velocity_time": peak_time,
             "glide_velocity": glide,
+            "end_velocity": end[0],
             "deceleration_pct": torch.where(
                 peak > 0.0,
                 100.0 * (peak - glide) / torch.where(peak > 0.0, peak, torch.ones_like(peak)),
