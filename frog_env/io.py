@@ -112,7 +112,7 @@ def write_json(target: str | Path, data: Any) -> None:
 
 
 def write_yaml(target: str | Path, data: Any) -> None:
-    """`frog_env.config.yaml_text(data)`, atomically."""
-    from .config import yaml_text
+    """`frog_env.config.yaml_files.yaml_text(data)`, atomically."""
+    from .config.yaml_files import yaml_text
 
     write_text(target, yaml_text(data))

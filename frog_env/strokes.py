@@ -30,6 +30,17 @@ SERIES_FIELDS = {
     "thrust_rotational": ("N", "rotational drag + omega added-mass terms"),
 }
 
+# The validated operating range (docs/numerics.md §8): per RK4 step of h seconds, the foot
+# turns at most W_r h, travels at most V_t h, and the body moves v0 h at its start speed
+# (and the rotation amplitude stays <= pi). Inside it, at 40 steps or more, peak and glide
+# agree with solve_ivp to 1e-5 at the shipped configuration (python
+# benchmarks/convergence.py --edges); fewer steps trade accuracy for speed.
+OPERATING_RANGE = {
+    "trans": (0.0, 4.3e-3, "m/s", "the foot's travel per step"),
+    "rot": (0.0, 0.2, "rad/s", "the foot's rotation per step"),
+    "v0": (-1.3e-3, 6.7e-3, "m/s", "the body's travel per step at its start speed"),
+}
+
 
 class StrokeResult:
     """Result of `FrogModel.simulate`, with named fields (like scipy's OdeResult).

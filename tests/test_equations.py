@@ -170,6 +170,10 @@ def njit(func=None, **options):
 
 def thread_count():
     return 1
+
+
+def out_of_memory(exc):
+    return False
 """
 
 RUN = """

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from frog_env.cli import main
-from frog_env.config import MAX_YAML_BYTES, MAX_YAML_DEPTH, ConfigError, read_yaml
+from frog_env.config import ConfigError, read_yaml
+from frog_env.config.yaml_files import MAX_YAML_BYTES, MAX_YAML_DEPTH
 
 # 9 aliases a level, 9 levels: 9**9 (387 million) strings from under 600 bytes.
 BOMB = 'a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]\n' + "".join(

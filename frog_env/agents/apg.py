@@ -152,7 +152,7 @@ def train(
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
-    from frog_env.config import yaml_text
+    from frog_env.config.yaml_files import yaml_text
     from frog_env.env.tensor import TensorFrogSwimEnv
     from frog_env.io import write_text
     from frog_env.progress import enabled as progress_shown

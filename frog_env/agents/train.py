@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from frog_env.config import yaml_text
+from frog_env.config.yaml_files import yaml_text
 from frog_env.io import atomic_path, write_text
 
 from .run_config import (

@@ -108,6 +108,18 @@ def thread_count() -> int:
     return numba.get_num_threads()
 
 
+def out_of_memory(exc: BaseException) -> bool:
+    """Whether a compiled parallel call failed for want of memory: an allocation inside
+    numba's threads comes back as a SystemError whose chain holds the MemoryError."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, MemoryError):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 def _make_all() -> None:
     import llvmlite.binding
     import numba

@@ -17,7 +17,7 @@ import types
 import numpy as np
 
 from ..compile import precompiled
-from ..compile.jit import njit, prange, thread_count
+from ..compile.jit import njit, out_of_memory, prange, thread_count
 from ..physics.leg import LegParameters
 from . import work
 from .builds import hydrodynamics, kinematics
@@ -440,22 +440,10 @@ def integrate_strokes(
             with_work,
             threads,
         )
-    except SystemError as exc:
-        # A chunk's scratch that fails to allocate inside the threads comes back as a
-        # SystemError whose chain holds the MemoryError; the result is discarded.
-        if not _caused_by_memory_error(exc):
+    except SystemError as exc:  # the result is discarded
+        if not out_of_memory(exc):
             raise
         raise MemoryError(
             f"out of memory integrating {trans.shape[0]} strokes on {threads} threads: "
             f"simulate fewer at a time"
         ) from exc
-
-
-def _caused_by_memory_error(exc: BaseException) -> bool:
-    seen = set()
-    while exc is not None and id(exc) not in seen:
-        if isinstance(exc, MemoryError):
-            return True
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return False
