@@ -5,8 +5,8 @@ episode's return through the differentiable strokes of the torch twin.
 
 A config is a training config as `frog_env.agents.train` reads it, with `algo: apg` in its
 `frogswim` block; its `FrogSwim-v0` block holds `env_kwargs`, `n_envs`, `n_timesteps`,
-`policy_kwargs` (`net_arch`) and the arguments of `DEFAULTS`. Read top to bottom, as
-CleanRL's scripts: envs -> policy -> (the run folder) -> loop: roll out whole episodes on
+`policy_kwargs` (`net_arch`) and the arguments of `run_config.APG_DEFAULTS`. Read top to
+bottom, as CleanRL's scripts: envs -> policy -> (the run folder) -> loop: roll out whole episodes on
 the tensor env (`frog_env.env.tensor`), the loss is minus their mean return, backpropagate
 through every stroke, clip the gradient, step Adam; evaluate in the compiled env; checkpoint.
 The run folder is a PPO run's: `config.yaml`, `meta.json`, `checkpoints/`
@@ -28,11 +28,6 @@ from typing import Any
 import numpy as np
 
 # APG's own arguments in a config's FrogSwim-v0 block, with their defaults.
-DEFAULTS = {
-    "learning_rate": 3.0e-3,  # Adam's step; `lin_<start>` falls linearly to 0 over the run
-    "max_grad_norm": 1.0,  # the gradient's norm is clipped to this
-    "exploration_noise": 0.0,  # s.d. of the noise on the pre-squash action, in training
-}
 DEFAULT_NET_ARCH = [64, 64]
 
 

@@ -52,6 +52,11 @@ class RunSettings:
 
 
 RUN_DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunSettings)}
+APG_DEFAULTS = {  # the FrogSwim-v0 block's arguments of an APG run (frog_env.agents.apg)
+    "learning_rate": 3.0e-3,  # Adam's step; `lin_<start>` falls linearly to 0 over the run
+    "max_grad_norm": 1.0,  # the gradient's norm is clipped to this
+    "exploration_noise": 0.0,  # s.d. of the noise on the pre-squash action, in training
+}
 
 
 @dataclass(frozen=True)
@@ -105,9 +110,7 @@ def ppo_defaults() -> dict[str, Any]:
 
 def apg_defaults() -> dict[str, Any]:
     """APG's own arguments and their defaults (frog_env.agents.apg)."""
-    from .apg import DEFAULTS
-
-    return dict(DEFAULTS)
+    return dict(APG_DEFAULTS)
 
 
 def checked_integer(where: str, value: Any, low: int) -> int:
