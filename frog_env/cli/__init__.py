@@ -20,7 +20,7 @@ import threading
 
 from .. import progress
 from ..config import ConfigError
-from .commands import UsageError
+from .checks import UsageError
 from .parser import build_parser
 
 __all__ = ["UsageError", "build_parser", "main"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..config import config_path
-from . import commands
-from .commands import UsageError
+from . import commands, research_commands
+from .checks import UsageError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -114,7 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--workers", type=_at_least(1), default=1, help="processes of --cross-validate")
     p.add_argument("--out", help="write the fits (or the cross-validation) as JSON")
-    p.set_defaults(func=commands.cmd_calibrate)
+    p.set_defaults(func=research_commands.cmd_calibrate)
 
     p = sub.add_parser(
         "validate", help="every number the paper prints beside the model, with a verdict"
@@ -122,14 +122,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_config_argument(p)
     p.add_argument("--json", action="store_true", help="print the record as JSON")
     p.add_argument("--out", help="write validation.md and validation.json here")
-    p.set_defaults(func=commands.cmd_validate)
+    p.set_defaults(func=research_commands.cmd_validate)
 
     p = sub.add_parser("reproduce", help="regenerate the paper's simulation results and a report")
     _add_config_argument(p)
     p.add_argument("--n", type=_grid_steps, default=33, help="grid steps per axis (default 33)")
     p.add_argument("--draws", type=_at_least(2), default=500, help="C_D sensitivity draws")
     p.add_argument("--out", required=True, help="output directory")
-    p.set_defaults(func=commands.cmd_reproduce, extras=("analysis",))
+    p.set_defaults(func=research_commands.cmd_reproduce, extras=("analysis",))
 
     p = sub.add_parser("train", help="train PPO (or APG) from an RL Zoo hyperparameter file")
     p.add_argument(
@@ -204,7 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="bootstrap replicates of the fitted weights",
     )
     p.add_argument("--out", required=True, help="output directory")
-    p.set_defaults(func=commands.cmd_biology)
+    p.set_defaults(func=research_commands.cmd_biology)
 
     p = sub.add_parser("sensitivity", help="elasticities of performance to every parameter (torch)")
     _add_config_argument(p)
@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.add_argument("--out", help="write sensitivity.json and sensitivity.png here")
-    p.set_defaults(func=commands.cmd_sensitivity, extras=("agents",))
+    p.set_defaults(func=research_commands.cmd_sensitivity, extras=("agents",))
 
     p = sub.add_parser("optimize", help="the optimal stroke by Newton steps vs the exhaustive grid")
     _add_config_argument(p)
@@ -231,7 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--starts", type=_at_least(1), default=8, help="starts: the best local maxima of a grid"
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.set_defaults(func=commands.cmd_optimize)
+    p.set_defaults(func=research_commands.cmd_optimize)
 
     _add_codesign_parser(sub)
 
@@ -283,7 +283,7 @@ def _add_codesign_parser(sub) -> None:
         help="grid steps of trans, rot, phase (default 9 9 9)",
     )
     p.add_argument("--out", required=True, help="output directory")
-    p.set_defaults(func=commands.cmd_codesign)
+    p.set_defaults(func=research_commands.cmd_codesign)
 
 
 def _grid_steps(text: str) -> int:
