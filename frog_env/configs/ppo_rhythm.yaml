@@ -10,7 +10,7 @@ FrogSwim-v0:
     glide_action: true
     max_glide: 0.5
   n_envs: 8
-  n_timesteps: 61440     # 60 updates of 1024 steps (about 12 000 episodes)
+  n_timesteps: 122880    # 120 updates of 1024 steps (about 24 000 episodes)
   policy: MlpPolicy
   policy_kwargs:
     net_arch: [64, 64]
