@@ -125,7 +125,13 @@ own = np.repeat(np.array(p[: len(dynamics.STROKE_FIELDS)]).reshape(-1, 1), n, ax
 for table in (None, own):  # shared parameters, and each stroke's own
     integrator._advance(steps, tanh_u, np.zeros(n), *strokes, np.zeros(n), p, table,
                         np.empty((5, steps + 1, n)), np.zeros(n), np.zeros((5, n)), np.zeros(n))
-print(*(ir.count("fdiv <") for ir in integrator._advance.inspect_llvm().values()))
+from frog_env.kernel import outputs
+from frog_env.physics.leg import LegParameters
+lp, v = LegParameters(*model._kernel_params[1]), np.zeros((steps + 1, n))
+outputs.body_point_samples(tanh_u, *strokes[:1], np.zeros(n), *strokes[1:], v, v, p, None, lp,
+                           None, np.empty_like(v), np.empty_like(v))
+builds = [integrator._advance, outputs.body_point_samples]
+print(*(ir.count("fdiv <") for f in builds for ir in f.inspect_llvm().values()))
 """
 
 
@@ -133,7 +139,8 @@ print(*(ir.count("fdiv <") for ir in integrator._advance.inspect_llvm().values()
 def test_the_loop_over_strokes_compiles_to_vector_code(tmp_path):
     """`integrator._advance` compiled on its own (an empty cache) divides vectors of doubles:
     its loop over strokes is vectorized, with the strokes' parameters shared and with each
-    stroke's own. The kernel's copy of it is not enough: a process that compiles the kernel
+    stroke's own; so is the body point's velocity (`outputs.body_point_samples`, the shipped
+    reading's). The kernel's copy of it is not enough: a process that compiles the kernel
     loads this build first, and every caller then runs it."""
     counts = _python_output(PACKED_DIVISIONS, NUMBA_CACHE_DIR=str(tmp_path)).split()
-    assert len(counts) == 2 and all(int(c) > 0 for c in counts)
+    assert len(counts) == 3 and all(int(c) > 0 for c in counts)

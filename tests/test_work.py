@@ -175,7 +175,9 @@ def test_absolute_work_bounds_the_net_work(model):
         absolute, net = res[f"joint_work_{j}"], res[f"joint_work_net_{j}"]
         assert np.all(absolute >= np.abs(net) * (1 - 1e-12))
         power = res[f"joint_power_{j}"]
-        keeps = (power >= 0).all(axis=-1) | (power <= 0).all(axis=-1)
+        # A sample's power within round-off of zero (the knee at rest at t = 0) has no sign.
+        noise = 1e-12 * np.abs(power).max(axis=-1, keepdims=True)
+        keeps = (power >= -noise).all(axis=-1) | (power <= noise).all(axis=-1)
         np.testing.assert_allclose(absolute[keeps], np.abs(net[keeps]), rtol=1e-12)
         assert np.all(absolute[~keeps] > np.abs(net[~keeps]))
         kept_sign += keeps.sum()

@@ -16,6 +16,10 @@ from ..physics import hydrodynamics as _hydrodynamics
 from ..physics import kinematics as _kinematics
 from ..physics import leg as _leg
 
+# Inlined into their caller by numba, not called: a call in the loop over strokes keeps it
+# from vectorizing, and LLVM leaves functions this large uninlined.
+INLINED = {"legs_forward_momentum"}
+
 
 def _compiled(module, compiled_modules: dict) -> types.ModuleType:
     """A module of numba builds of every function defined in `module`; references to the
@@ -29,7 +33,7 @@ def _compiled(module, compiled_modules: dict) -> types.ModuleType:
     for name, func in vars(module).items():
         if isinstance(func, types.FunctionType) and func.__module__ == module.__name__:
             clone = types.FunctionType(func.__code__, namespace, name, func.__defaults__)
-            namespace[name] = njit(clone)
+            namespace[name] = njit(clone, inline="always") if name in INLINED else njit(clone)
     compiled_modules[module] = build
     return build
 

@@ -236,20 +236,20 @@ def _integrate_chunk(
     reported_v, reported_a = velocity, acceleration
     if p.body_reference:  # the velocity of a point on the body, not the COM's
         reported_v, reported_a = np.empty((steps + 1, m)), np.empty((steps + 1, m))
-        for j in range(m):
-            body_point_samples(
-                h[j],
-                trans[j],
-                tanh_phi[j],
-                rot[j],
-                tanh_u,
-                velocity[:, j],
-                acceleration[:, j],
-                stroke_parameters(p, table, j),
-                stroke_leg_parameters(lp, leg_table, j),
-                reported_v[:, j],
-                reported_a[:, j],
-            )
+        body_point_samples(
+            tanh_u,
+            trans,
+            tanh_phi,
+            rot,
+            velocity,
+            acceleration,
+            p,
+            table,
+            lp,
+            leg_table,
+            reported_v,
+            reported_a,
+        )
     peak_v, peak_t, peak_k = np.empty(m), np.empty(m), np.zeros(m, dtype=np.int64)
     sampled_peaks(reported_v, reported_a, h, peak_v, peak_t, peak_k)
     thrust, drag, amass = samples[SAMPLE.thrust], samples[SAMPLE.drag], samples[SAMPLE.added_mass]

@@ -12,9 +12,16 @@ import numpy as np
 
 from ..compile.jit import njit
 from .builds import hydrodynamics, leg
-from .dynamics import foot_state, forces, step_length, stroke_parameters
+from .dynamics import (
+    foot_state,
+    forces,
+    step_length,
+    stroke_leg_parameters,
+    stroke_parameters,
+)
 from .fields import CHANNEL, CHANNELS, SUMMARIES, SUMMARY, WORK_CHANNELS, WORK_SUMMARIES
 from .peaks import sampled_extremum
+from .vecmath import cos
 
 
 # What the integrator keeps of each stroke at every sample (m/s, m/s^2, N: thrusts of both
@@ -91,24 +98,26 @@ def write_series(series, lo, steps, trans, rot, tanh_phi, tanh_u, velocity, p, t
 
 @njit
 def body_point_samples(
-    h, trans, tanh_phi, rot, tanh_u, velocity, acceleration, p, lp, out_velocity, out_acceleration
+    tanh_u, trans, tanh_phi, rot, velocity, acceleration, p, table, lp, leg_table, out_v, out_a
 ):
-    """Velocity and acceleration of a point on the body at the samples, into `out_*`: the
-    COM's less the legs' share, v - P_legs / m (docs/model.md §4.5)."""
+    """Velocity and acceleration of a point on the body at the samples (steps + 1, m) of a
+    chunk's m strokes, into `out_v`, `out_a`: the COM's less the legs' share,
+    v - P_legs / m (docs/model.md §4.5). The loop over strokes is inside, and the legs'
+    momentum takes no trigonometric call, so that it vectorizes as `_advance` does."""
     for k in range(velocity.shape[0]):
-        s = foot_state(tanh_u[2 * k], tanh_phi, trans, rot, p)
-        momentum, rate = leg.legs_forward_momentum(
-            k * h,
-            p.duration,
-            trans,
-            p.lateral_ratio,
-            s.angle,
-            s.angular_velocity,
-            s.angular_acceleration,
-            lp,
-        )
-        out_velocity[k] = velocity[k] - momentum / p.body_mass
-        out_acceleration[k] = acceleration[k] - rate / p.body_mass
+        for j in range(velocity.shape[1]):
+            p_j = stroke_parameters(p, table, j)
+            s = foot_state(tanh_u[2 * k], tanh_phi[j], trans[j], rot[j], p_j)
+            momentum, rate = leg.legs_forward_momentum(
+                tanh_u[2 * k],
+                p_j.duration,
+                trans[j],
+                p_j.lateral_ratio,
+                (cos(s.angle), s.sin_angle, s.angular_velocity, s.angular_acceleration),
+                stroke_leg_parameters(lp, leg_table, j),
+            )
+            out_v[k, j] = velocity[k, j] - momentum / p_j.body_mass
+            out_a[k, j] = acceleration[k, j] - rate / p_j.body_mass
 
 
 @njit

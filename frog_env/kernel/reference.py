@@ -60,13 +60,11 @@ def reference_stroke(p, lp, trans, rot, phi, v0, rtol=1e-10, atol=1e-13) -> Refe
             return 0.0, 0.0
         s = foot(t)
         momentum, rate = leg.legs_forward_momentum(
-            t,
+            np.tanh(kinematics.stroke_clock(t, p.duration)),
             p.duration,
             trans,
             p.lateral_ratio,
-            s.angle,
-            s.angular_velocity,
-            s.angular_acceleration,
+            (np.cos(s.angle), s.sin_angle, s.angular_velocity, s.angular_acceleration),
             lp,
         )
         return momentum / p.body_mass, rate / p.body_mass

@@ -43,6 +43,11 @@ def ankle_path(t, duration, trans, lateral_ratio, start_forward, start_lateral):
     outward by lateral_ratio times it. Returns (px, py, vx, vy, ax, ay).
     """
     tanh_u = np.tanh(kinematics.stroke_clock(t, duration))
+    return ankle_path_tanh(tanh_u, duration, trans, lateral_ratio, start_forward, start_lateral)
+
+
+def ankle_path_tanh(tanh_u, duration, trans, lateral_ratio, start_forward, start_lateral):
+    """`ankle_path` at the instant where tanh(u) = `tanh_u` (the compiled kernel's clock)."""
     travel = kinematics.foot_travel(tanh_u, duration, trans)
     v_t, dv_t = kinematics.foot_translation(tanh_u, duration, trans)
     return (
@@ -55,6 +60,39 @@ def ankle_path(t, duration, trans, lateral_ratio, start_forward, start_lateral):
     )
 
 
+def two_link_axes(px, py, thigh_length, shank_length):
+    """The axes of thigh and shank, (cos phi1, sin phi1, cos phi2, sin phi2), and the knee
+    angle's (cos, sin) that put the ankle at (px, py), the knee on the outer side (§5.1).
+
+    By the triangle hip-knee-ankle alone, no trigonometric call (a compiled loop over
+    strokes then vectorizes): the thigh is the hip-ankle direction turned back by the
+    triangle's angle at the hip, of cosine (l1 + l2 cos knee) / d and sine l2 sin knee / d,
+    d the hip-ankle distance; the shank turns on by the knee angle, in [0, pi].
+    """
+    l1, l2 = thigh_length, shank_length
+    dist2 = px * px + py * py
+    cos_knee = np.minimum(np.maximum((dist2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
+    sin_knee = np.sqrt(1.0 - cos_knee * cos_knee)
+    inverse_d = 1.0 / np.sqrt(dist2)
+    cos_hip, sin_hip = (l1 + l2 * cos_knee) * inverse_d, l2 * sin_knee * inverse_d
+    ux, uy = px * inverse_d, py * inverse_d
+    c1, s1 = ux * cos_hip + uy * sin_hip, uy * cos_hip - ux * sin_hip
+    return c1, s1, c1 * cos_knee - s1 * sin_knee, s1 * cos_knee + c1 * sin_knee, cos_knee, sin_knee
+
+
+def two_link_rates(c1, s1, c2, s2, sin_knee, vx, vy, ax, ay, thigh_length, shank_length):
+    """Thigh and shank angular velocities and accelerations (w1, w2, alpha1, alpha2) that
+    give the ankle velocity (vx, vy) and acceleration (ax, ay), from the exact Jacobian."""
+    l1, l2 = thigh_length, shank_length
+    det = l1 * l2 * sin_knee  # of the Jacobian d(px, py)/d(phi1, phi2)
+    w1 = l2 * (c2 * vx + s2 * vy) / det
+    w2 = -l1 * (c1 * vx + s1 * vy) / det
+    # p'' = J alpha - (l1 w1^2 e1 + l2 w2^2 e2): solve for alpha with the same inverse.
+    bx = ax + l1 * w1 * w1 * c1 + l2 * w2 * w2 * c2
+    by = ay + l1 * w1 * w1 * s1 + l2 * w2 * w2 * s2
+    return w1, w2, l2 * (c2 * bx + s2 * by) / det, -l1 * (c1 * bx + s1 * by) / det
+
+
 def two_link_inverse_kinematics(px, py, vx, vy, ax, ay, thigh_length, shank_length):
     """Thigh and shank angles, angular velocities and accelerations that put the ankle at
     (px, py) with velocity (vx, vy) and acceleration (ax, ay) (§5.1 decision).
@@ -65,21 +103,11 @@ def two_link_inverse_kinematics(px, py, vx, vy, ax, ay, thigh_length, shank_leng
     solution is only valid below it.
     """
     l1, l2 = thigh_length, shank_length
-    dist2 = px * px + py * py
-    cos_knee = np.minimum(np.maximum((dist2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
-    knee = np.arccos(cos_knee)  # in [0, pi]: knee outward
-    phi1 = np.arctan2(py, px) - np.arctan2(l2 * np.sin(knee), l1 + l2 * cos_knee)
-    phi2 = phi1 + knee
-    c1, s1, c2, s2 = np.cos(phi1), np.sin(phi1), np.cos(phi2), np.sin(phi2)
-    det = l1 * l2 * np.sin(knee)  # of the Jacobian d(px, py)/d(phi1, phi2)
-    w1 = l2 * (c2 * vx + s2 * vy) / det
-    w2 = -l1 * (c1 * vx + s1 * vy) / det
-    # p'' = J alpha - (l1 w1^2 e1 + l2 w2^2 e2): solve for alpha with the same inverse.
-    bx = ax + l1 * w1 * w1 * c1 + l2 * w2 * w2 * c2
-    by = ay + l1 * w1 * w1 * s1 + l2 * w2 * w2 * s2
-    alpha1 = l2 * (c2 * bx + s2 * by) / det
-    alpha2 = -l1 * (c1 * bx + s1 * by) / det
-    return phi1, phi2, w1, w2, alpha1, alpha2, np.sqrt(dist2) / (l1 + l2)
+    c1, s1, c2, s2, cos_knee, sin_knee = two_link_axes(px, py, l1, l2)
+    phi1 = np.arctan2(s1, c1)
+    phi2 = phi1 + np.arccos(cos_knee)
+    w1, w2, alpha1, alpha2 = two_link_rates(c1, s1, c2, s2, sin_knee, vx, vy, ax, ay, l1, l2)
+    return phi1, phi2, w1, w2, alpha1, alpha2, np.sqrt(px * px + py * py) / (l1 + l2)
 
 
 def cylinder_inertia(mass, length, radius, paper_formula):
@@ -184,23 +212,23 @@ def joint_rates(w1, w2, omega):
     return w1, w2 - w1, omega - w2
 
 
-def legs_forward_momentum(t, duration, trans, lateral_ratio, theta, omega, domega, lp):
+def legs_forward_momentum(tanh_u, duration, trans, lateral_ratio, foot, lp):
     """Forward momentum of both legs relative to the body and its rate (kg m/s, N), from the
-    segments' centres of mass, foot at angle theta_f (§4.5: the legs swing aft as the body
-    surges)."""
-    px, py, vx, vy, ax, ay = ankle_path(
-        t, duration, trans, lateral_ratio, lp.ankle_start_forward, lp.ankle_start_lateral
+    segments' centres of mass, at the instant where tanh(u) = `tanh_u`, the foot at
+    `foot` = (cos theta_f, sin theta_f, omega, domega) (§4.5: the legs swing aft as the body
+    surges). Arithmetic and square roots only, for the compiled loop over strokes."""
+    px, py, vx, vy, ax, ay = ankle_path_tanh(
+        tanh_u, duration, trans, lateral_ratio, lp.ankle_start_forward, lp.ankle_start_lateral
     )
-    phi1, phi2, w1, w2, alpha1, alpha2, _ = two_link_inverse_kinematics(
-        px, py, vx, vy, ax, ay, lp.thigh_length, lp.shank_length
-    )
-    s1, c1, s2, c2 = np.sin(phi1), np.cos(phi1), np.sin(phi2), np.cos(phi2)
     l1, l2, r3 = lp.thigh_length, lp.shank_length, lp.foot_com
+    c1, s1, c2, s2, _, sin_knee = two_link_axes(px, py, l1, l2)
+    w1, w2, alpha1, alpha2 = two_link_rates(c1, s1, c2, s2, sin_knee, vx, vy, ax, ay, l1, l2)
+    cos_theta, sin_theta, omega, domega = foot
     _, _, knee_v, _, knee_a, _ = segment_motion(l1, c1, s1, w1, alpha1)
     _, _, v_thigh, _, a_thigh, _ = segment_motion(0.5 * l1, c1, s1, w1, alpha1)
     _, _, v_shank, _, a_shank, _ = segment_motion(0.5 * l2, c2, s2, w2, alpha2)
     v_shank, a_shank = knee_v + v_shank, knee_a + a_shank
-    _, _, v_foot, _, a_foot, _ = segment_motion(r3, np.cos(theta), np.sin(theta), omega, domega)
+    _, _, v_foot, _, a_foot, _ = segment_motion(r3, cos_theta, sin_theta, omega, domega)
     v_foot, a_foot = vx + v_foot, ax + a_foot
     momentum = lp.thigh_mass * v_thigh + lp.shank_mass * v_shank + lp.foot_mass * v_foot
     rate = lp.thigh_mass * a_thigh + lp.shank_mass * a_shank + lp.foot_mass * a_foot
