@@ -11,7 +11,10 @@ summary (work included, over the strokes within the leg's reach), the worst erro
 `--edges` checks instead the validated operating range (`FrogModel.operating_range`: foot
 rotation, foot travel and start speed per RK4 step) at its edges: the worst relative error
 of peak, glide and distance over the corners of the range, at the configured step count and
-at twice as many steps (where the range doubles).
+at twice as many steps (where the range doubles). The range is the integrator's, whose
+state is the COM's velocity, so the corners are read at the COM (as tests/test_range.py
+does): under `readings.velocity_reference: body` the leg's reach refuses the fastest
+translations first (the limit is printed).
 
     python benchmarks/convergence.py [--config FILE] [--edges]
 """
@@ -20,6 +23,7 @@ import argparse
 import itertools
 
 import numpy as np
+from scipy.optimize import brentq
 
 import frog_env
 
@@ -97,9 +101,21 @@ def summary_errors(model, strokes, step_counts=(32, 40, 48, 64), shown=4):
         print(f"{steps:>6} " + ", ".join(f"{name} {errors[name]:.1e}" for name in worst))
 
 
+def reach_limit(model):
+    """The fastest translation whose ankle path stays within the leg's reach, m/s."""
+    high = model.operating_range()["trans"][1]
+    if model.leg_extension(high) < 1.0:
+        return high
+    return brentq(lambda trans: model.leg_extension(trans) - 1.0, 0.0, high)
+
+
 def edge_errors(model, phases=(-1.0, -0.5, 0.0, 0.5, 1.0)):
     """Worst relative error of peak, glide and distance over the corners of the operating
     range (and its middle), at the configured steps and at twice as many."""
+    if model.params.body_reference:
+        limit = reach_limit(model)
+        print(f"under the body reading the leg's reach bounds trans at {limit:.4g} m/s")
+        model = model.with_overrides({"readings": {"velocity_reference": "com"}})
     print("worst relative error against DOP853 rtol=1e-10 over the operating range's corners")
     print(
         f"{'steps':>6} {'trans':>14} {'rot':>14} {'v0':>16} "

@@ -65,6 +65,6 @@ readings:
 numerics:
   # Fixed RK4 steps per power stroke (even: work is integrated by Simpson's rule). The
   # convergence study (python benchmarks/convergence.py) gives worst relative errors against
-  # DOP853 at 40 steps of 6.1e-7 (peak velocity), 6.3e-7 (glide) and 5.0e-6 (distance, on a
-  # stroke whose distance nearly cancels), 2x inside the 1e-5 target (2.5e-6 at 48).
+  # DOP853 at 40 steps of 3.8e-7 (peak velocity), 8.4e-7 (glide) and 2.3e-6 (distance, on a
+  # stroke whose distance nearly cancels), 4x inside the 1e-5 target (1.1e-6 at 48).
   steps: 40
