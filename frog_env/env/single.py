@@ -196,7 +196,7 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     inside Gymnasium (`AttributeError`); `FrogSwimEnv(render_mode=...)` is checked here.
     (1) in [0, 10]; 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in
     [-0.5, 0.5]; action 2 then ignored. (4) in watts, a peak joint power; None: half the
-    reference stroke's peak joint power P_ref (6.84 W at the shipped config, so 3.42 W;
+    reference stroke's peak joint power P_ref (4.36 W at the shipped config, so 2.18 W;
     `objectives.reference_stroke(model).peak_joint_power`). docs/biology.md gives caps as
     fractions f of P_ref: pass `power_cap=f * P_ref`. (5) a
     stroke-and-glide rhythm. (6) in (0, 10]. (7) physical config keys (Starting State), each
