@@ -27,7 +27,7 @@ OBJECTIVES = {
     "above the cap (m/s)",
 }
 
-# Exponent of the power-cap penalty. The best speed within a cap grows as about cap^0.4-0.6
+# Exponent of the power-cap penalty. The best speed within a cap grows as about cap^0.25-0.5
 # (docs/biology.md), so any exponent above 1 leaves no optimum above the cap in the continuum;
 # 8 also beats a grid's coarseness (at 4, a stroke 0.5 % over the cap wins on 17 x 17 x 7;
 # tests/test_objectives.py checks the penalised grid optimum against the hard-constrained one)
