@@ -296,9 +296,9 @@ def main():
 
 
 def markdown(results) -> str:
-    def cell(values, budget, fmt):
-        shown = [fmt(v) if v is not None else f">{budget[s]}" for s, v in values.items()]
-        return " / ".join(shown)
+    def cell(values, missing, fmt):
+        """`values` by seed; where the run did not reach 98 %, `missing(seed)`."""
+        return " / ".join(fmt(v) if v is not None else missing(s) for s, v in values.items())
 
     lines = [
         "| task | best known | method | env-steps to 98 % (seeds) | seconds to 98 % "
@@ -307,10 +307,11 @@ def markdown(results) -> str:
     ]
     for task, r in results.items():
         for method, m in r["methods"].items():
+            budget = m["budget_steps"]
             lines.append(
                 f"| {task} | {r['best_known']:.5g} | {method} | "
-                f"{cell(m['env_steps'], m['budget_steps'], str)} | "
-                f"{cell(m['seconds'], m['budget_steps'], lambda v: f'{v:.1f}')} | "
+                f"{cell(m['env_steps'], lambda s, b=budget: f'>{b[s]}', str)} | "
+                f"{cell(m['seconds'], lambda s: 'not reached', lambda v: f'{v:.1f}')} | "
                 + " / ".join(f"{v:.4f}" for v in m["final_score"].values())
                 + " |"
             )
