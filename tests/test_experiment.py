@@ -290,3 +290,11 @@ def test_a_local_ray_has_no_dashboard_unless_asked_and_then_on_loopback(monkeypa
         build_parser().parse_args(["experiment", "--config", "seeds", "--out", "x"]).dashboard
         is False
     )
+
+
+def test_an_apg_base_is_refused(tmp_path):
+    from frog_env.agents.experiment import ExperimentError, load_experiment
+
+    spec = _write(tmp_path / "apg.yaml", {**TINY, "base": "apg_peak_velocity"})
+    with pytest.raises(ExperimentError, match="trains apg; an experiment's trials are PPO runs"):
+        load_experiment(spec)

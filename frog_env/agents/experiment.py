@@ -175,6 +175,11 @@ def load_experiment(source: str | Path) -> Experiment:
         grid[SAMPLE] = list(range(samples))
     base_path = config_path(str(data["base"]))
     experiment = Experiment(str(path), load_run_config(base_path), data["timesteps"], grid)
+    if experiment.base["algo"] != "ppo":  # trials report to Tune through SB3's callbacks
+        raise ExperimentError(
+            f"{path}: base {base_path} trains {experiment.base['algo']}; an experiment's "
+            "trials are PPO runs"
+        )
     for params in experiment.cells():  # a bad value fails here, before Ray starts
         try:
             config = load_run_config(config_file(experiment.trial_config(params)))
