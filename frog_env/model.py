@@ -53,6 +53,7 @@ from .strokes import (
     kernel_parameters,
     leg_parameters,
     parameter_arrays,
+    reach_speed,
     stroke_inputs,
 )
 
@@ -86,6 +87,7 @@ class FrogModel:
         self._values = physical_values(config)
         self.params = kernel_parameters(self._values, config.readings)
         self.leg_params = leg_parameters(self._values, config.leg.segment_inertia)
+        self._reach_speed = reach_speed(self._values)  # below it, no stroke need be checked
         self._kernel_params = (tuple(self.params), tuple(self.leg_params))  # fast to dispatch
         self.steps = config.numerics.steps
         self.t = np.linspace(0.0, config.stroke.duration, self.steps + 1)
@@ -334,8 +336,7 @@ class FrogModel:
     @staticmethod
     def _refuse_non_finite(inputs, i, own=None) -> None:
         """A one-line error naming stroke i, whose result is not finite."""
-        trans, rot, phase, v0 = inputs[:, i]
-        where, values = "", ""
+        (trans, rot, phase, v0), where, values = inputs[:, i], "", ""
         if own is not None:
             where = index_text(i, own.shape)
             values = "".join(f", {key}={column[i]:g}" for key, column in own.columns().items())
@@ -359,6 +360,9 @@ class FrogModel:
         return np.maximum(*ends) / (value("leg.thigh_length") + value("leg.shank_length"))
 
     def _check_reach(self, inputs, own: StrokeParameters | None = None):
+        fastest = inputs[0, 0] if inputs.shape[1] == 1 else inputs[0].max(initial=0.0)
+        if own is None and fastest < (1.0 - 1e-9) * self._reach_speed:
+            return
         beyond = np.flatnonzero(~(self.leg_extension(inputs[0], own) < 1.0))
         if beyond.size:
             i = beyond[0]

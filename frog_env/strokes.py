@@ -14,6 +14,7 @@ from .config import ConfigError, Readings, checked_values
 from .kernel import fields
 from .kernel.dynamics import STROKE_FIELDS, Parameters
 from .kernel.fields import SUMMARY_FIELDS
+from .physics import kinematics
 from .physics.hydrodynamics import thrust_parts
 from .physics.leg import LegParameters, cylinder_inertia
 
@@ -252,6 +253,28 @@ def kernel_parameters(values: Mapping, readings: Readings) -> Parameters:
         body_reference=readings.velocity_reference == "body",
         absolute_work=readings.work == "absolute",
     )
+
+
+def reach_speed(values: Mapping) -> float:
+    """The foot speed V_t above which the ankle's path leaves the leg's reach, of a model's
+    own physical values. The ankle moves on a straight line from its start (f, l) relative to
+    the hip, (f - d, l + lambda d) after a travel d, whose distance from the hip is convex in
+    d: it reaches thigh + shank R at the one positive root of (f - d)^2 + (l + lambda d)^2 =
+    R^2, and the travel is proportional to V_t (§2.3). 0 where the start is out of reach."""
+    f, lateral = values["leg.ankle_start_forward"], values["leg.ankle_start_lateral"]
+    ratio, reach = (
+        values["stroke.lateral_ratio"],
+        values["leg.thigh_length"] + values["leg.shank_length"],
+    )
+    a, half_b, c = (
+        1.0 + ratio * ratio,
+        ratio * lateral - f,
+        f * f + lateral * lateral - reach * reach,
+    )
+    if c >= 0.0:
+        return 0.0
+    travel = (-half_b + math.sqrt(half_b * half_b - a * c)) / a
+    return travel / kinematics.foot_travel(kinematics.TANH_HALF_PI, values["stroke.duration"], 1.0)
 
 
 def leg_parameters(values: Mapping, segment_inertia: str) -> LegParameters:

@@ -317,3 +317,19 @@ def test_efficiency_map_follows_the_papers_fig_8c(model):
     assert sweeps.pls_shares(table, "efficiency")["rotational"] >= 0.9
     at_half_translation = model.simulate(0.4, 60.0, series=False).efficiency
     assert at_half_translation >= 0.95 * table["efficiency"].max()
+
+
+def test_the_reach_speed_is_where_the_ankle_leaves_the_leg(model):
+    """`strokes.reach_speed` (the positive root of a quadratic in the ankle's travel) puts
+    the model's own `leg_extension` (the farthest of the path's two ends) at 1, and
+    simulate refuses a stroke just above it under the body reading, which needs the leg."""
+    from frog_env.config import physical_values
+    from frog_env.strokes import reach_speed
+
+    speed = reach_speed(physical_values(model.config))
+    below, above = model.leg_extension(np.array([speed * (1 - 1e-9), speed * (1 + 1e-9)]))
+    assert below < 1.0 <= above
+    assert model.leg_extension(speed) == pytest.approx(1.0, rel=1e-12)
+    if model.params.body_reference:
+        with pytest.raises(ValueError, match="leaves the leg's reach"):
+            model.simulate(speed * (1 + 1e-6), 30.0, series=False, work=False)

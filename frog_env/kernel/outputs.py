@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..compile.jit import njit
-from .builds import hydrodynamics, leg
+from .builds import hydrodynamics, kinematics, leg
 from .dynamics import (
     foot_state,
     forces,
@@ -107,17 +107,20 @@ def body_point_samples(
     for k in range(velocity.shape[0]):
         for j in range(velocity.shape[1]):
             p_j = stroke_parameters(p, table, j)
-            s = foot_state(tanh_u[2 * k], tanh_phi[j], trans[j], rot[j], p_j)
+            _, _, theta, omega, domega = kinematics.foot_kinematics_tanh(
+                tanh_u[2 * k], tanh_phi[j], p_j.duration, trans[j], rot[j]
+            )
             momentum, rate = leg.legs_forward_momentum(
                 tanh_u[2 * k],
                 p_j.duration,
                 trans[j],
                 p_j.lateral_ratio,
-                (cos(s.angle), s.sin_angle, s.angular_velocity, s.angular_acceleration),
+                (cos(theta), cos(0.5 * np.pi - theta), omega, domega),
                 stroke_leg_parameters(lp, leg_table, j),
             )
-            out_v[k, j] = velocity[k, j] - momentum / p_j.body_mass
-            out_a[k, j] = acceleration[k, j] - rate / p_j.body_mass
+            per_mass = 1.0 / p_j.body_mass  # loop-invariant where the strokes share it
+            out_v[k, j] = velocity[k, j] - momentum * per_mass
+            out_a[k, j] = acceleration[k, j] - rate * per_mass
 
 
 @njit

@@ -84,13 +84,15 @@ def two_link_rates(c1, s1, c2, s2, sin_knee, vx, vy, ax, ay, thigh_length, shank
     """Thigh and shank angular velocities and accelerations (w1, w2, alpha1, alpha2) that
     give the ankle velocity (vx, vy) and acceleration (ax, ay), from the exact Jacobian."""
     l1, l2 = thigh_length, shank_length
-    det = l1 * l2 * sin_knee  # of the Jacobian d(px, py)/d(phi1, phi2)
-    w1 = l2 * (c2 * vx + s2 * vy) / det
-    w2 = -l1 * (c1 * vx + s1 * vy) / det
+    # The inverse of the Jacobian d(px, py)/d(phi1, phi2) has 1 / det in every term: one
+    # division, not four (each costs a compiled loop over strokes as much as a few products).
+    inverse_det = 1.0 / (l1 * l2 * sin_knee)
+    w1 = l2 * (c2 * vx + s2 * vy) * inverse_det
+    w2 = -l1 * (c1 * vx + s1 * vy) * inverse_det
     # p'' = J alpha - (l1 w1^2 e1 + l2 w2^2 e2): solve for alpha with the same inverse.
     bx = ax + l1 * w1 * w1 * c1 + l2 * w2 * w2 * c2
     by = ay + l1 * w1 * w1 * s1 + l2 * w2 * w2 * s2
-    return w1, w2, l2 * (c2 * bx + s2 * by) / det, -l1 * (c1 * bx + s1 * by) / det
+    return w1, w2, l2 * (c2 * bx + s2 * by) * inverse_det, -l1 * (c1 * bx + s1 * by) * inverse_det
 
 
 def two_link_inverse_kinematics(px, py, vx, vy, ax, ay, thigh_length, shank_length):
