@@ -10,7 +10,7 @@ FrogSwim-v0:
     strokes: 5
     glide_duration: 0.1
   n_envs: 1
-  n_timesteps: 1600     # 320 updates of one 5-stroke episode
+  n_timesteps: 3200     # 640 updates of one 5-stroke episode
   policy_kwargs:
     net_arch: [64, 64]
   learning_rate: lin_1.0e-2   # Adam's step, falling linearly to 0 over the run

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..config import physical_keys
 from ..model import WORK_FIELDS, FrogModel
 
 # Strokes a call while the model is built per parameter vector: small calls run on the
@@ -73,6 +74,9 @@ def simulate_many(
     out = {f: np.full((len(X), len(trans)), np.nan) for f in fields}
     keys = list(keys)
     _check_range(_longest_stroke(model, keys, X), trans, rot)
+    if keys and set(keys) <= set(physical_keys()):
+        _rows_in_one_batch(model, keys, X, trans, rot, phase, out, work)
+        return out
     for i, x in enumerate(X):
         m = with_values(model, keys, x) if keys else model
         if "numerics.steps" in keys:
@@ -90,3 +94,29 @@ def simulate_many(
                 if res.with_work or f not in WORK_FIELDS:
                     out[f][i, part] = res[f]
     return out
+
+
+def _rows_in_one_batch(model, keys, X, trans, rot, phase, out, work) -> None:
+    """`simulate_many` where every key is physical: the rows' strokes as one batch, each
+    stroke with its row's parameters (`simulate(..., params=...)`), in at most two compiled
+    calls (the rows whose every stroke is in the leg's reach, and, without work, the rest)."""
+    rows, n = X.shape[0], len(trans)
+    values = {key: np.repeat(X[:, j], n) for j, key in enumerate(keys)}
+    tiled = [np.tile(a, rows) for a in (trans, rot, phase)]
+    reach = (model.leg_extension(tiled[0], model.stroke_parameters(values)) < 1.0).reshape(rows, n)
+    in_reach = reach.all(axis=1)
+    groups = [(in_reach, work)]
+    if model.config.readings.velocity_reference != "body":  # a body point's needs the leg
+        groups.append((~in_reach, False))
+    for chosen, with_work in groups:
+        if not chosen.any():
+            continue
+        strokes = np.repeat(chosen, n)
+        params = model.stroke_parameters({k: v[strokes] for k, v in values.items()})
+        start = np.zeros(int(strokes.sum()))
+        res = model.simulate_batch(
+            *(a[strokes] for a in tiled), start, work=with_work, params=params
+        )
+        for f in out:
+            if res.with_work or f not in WORK_FIELDS:
+                out[f][chosen] = np.asarray(res[f]).reshape(-1, n)
