@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -34,7 +35,13 @@ def run_tier(marker: str | None, data_dir: Path) -> tuple[float, float]:
     command += ["-p", "no:cacheprovider"]
     command += ["-m", marker] if marker else []
     start = time.perf_counter()
-    finished = subprocess.run(command, cwd=ROOT, env={**os.environ, "CI": "true"})
+    finished = subprocess.run(
+        command,
+        cwd=ROOT,
+        env={**os.environ, "CI": "true"},
+        # As from a terminal: a background job's ignored SIGINT would fail the Ctrl-C tests.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     seconds = time.perf_counter() - start
     if finished.returncode != 0:
         sys.exit(f"pytest failed (exit {finished.returncode}); fix the tests before timing them")

@@ -9,6 +9,7 @@ import yaml
 
 torch = pytest.importorskip("torch")
 
+import frog_env  # noqa: E402
 from frog_env.agents.apg import checkpoints, load_policy  # noqa: E402
 from frog_env.agents.train import RunConfigError, load_run_config  # noqa: E402
 from frog_env.cli import main  # noqa: E402
@@ -111,10 +112,11 @@ def test_a_damaged_model_is_named(tmp_path):
 @pytest.mark.slow
 def test_the_return_rises_to_near_the_best_stroke(tmp_path):
     """Peak velocity, one stroke from rest: 40 updates of one stroke each bring the policy's
-    stroke within 2 % of the grid optimum (1.100 m/s at the box's corner)."""
+    stroke within 2 % of the grid optimum (its variant's reward_threshold, 0.98 of the
+    exhaustive grid's best, recomputed from the model in tests/test_first_hour.py)."""
     config = write_config(
         tmp_path / "apg.yaml", {"n_timesteps": 40, "learning_rate": "lin_3.0e-2"}, {"eval_freq": 40}
     )
     assert main(["train", "--config", str(config), "--out", str(tmp_path / "run"), "--quiet"]) == 0
     with np.load(tmp_path / "run" / "evaluations.npz") as logged:
-        assert logged["results"][-1, 0] >= 0.98 * 1.10002
+        assert logged["results"][-1, 0] >= frog_env.REWARD_THRESHOLDS["peak_velocity"]

@@ -211,7 +211,8 @@ def test_progress_on_a_terminal_and_none_when_piped(name, tiny_run):
     assert PROGRESS.search(shown), f"no progress on a terminal from frogswim {name}:\n{shown}"
     # Piped, for twice as long as the terminal took to show progress (or to the end).
     quiet, code = piped(argv("piped"), tiny_run, 2 * seconds + 5)
-    assert code in (0, None) and "rror" not in quiet, quiet  # it ran, and ran well
+    # It ran, and ran well (a result table may say "error" of its own numbers).
+    assert code in (0, None) and "Traceback" not in quiet and "error:" not in quiet, quiet
     assert not PROGRESS.search(quiet), f"progress when piped from frogswim {name}:\n{quiet}"
 
 

@@ -213,10 +213,11 @@ def test_gradients_agree_with_central_differences_of_the_kernel(reading):
 
 @pytest.mark.slow
 def test_peak_gradient_is_the_velocity_gradient_at_the_peak_time(twin):
-    """At an interior peak dv/dt = 0, so d peak / d theta = (dv/d theta)(t*)."""
+    """At an interior peak dv/dt = 0, so d peak / d theta = (dv/d theta)(t*): the COM's
+    velocity, which the RK4 below integrates."""
     rot = torch.tensor(STROKE[1], dtype=torch.float64, requires_grad=True)
     area = twin.params["foot.tip_half_width"].detach().clone().requires_grad_()
-    model = load_torch_model()
+    model = load_torch_model({"readings": {"velocity_reference": "com"}})
     model.params["foot.tip_half_width"] = area
     res = model.simulate(STROKE[0], rot, STROKE[2], STROKE[3], steps=80)
     t_star = res.peak_velocity_time.item()
