@@ -17,6 +17,12 @@ from frog_env.cli import main
 FROGSWIM = [sys.executable, "-m", "frog_env.cli"]
 
 
+def as_from_a_terminal():
+    """A child's SIGINT as a terminal gives it (`preexec_fn`): a test run started in the
+    background (`cmd &` in a script) ignores SIGINT, and its children would inherit that."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_atomic_path_keeps_the_old_file_when_the_writer_fails(tmp_path):
     target = tmp_path / "table.csv"
     target.write_text("old, complete\n")
@@ -43,6 +49,7 @@ def _sweep(out, n, **kwargs):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=as_from_a_terminal,
         **kwargs,
     )
 

@@ -19,6 +19,7 @@ import atexit, importlib.abc, os, sys, time
 STALL, MARK = os.environ["FROG_TEST_STALL"], os.environ["FROG_TEST_MARK"]
 
 
+
 def stall():
     open(MARK, "w").close()
     time.sleep(float(os.environ.get("FROG_TEST_SLEEP", "30")))
@@ -40,6 +41,12 @@ else:
 LINES = {signal.SIGINT: "frogswim: interrupted\n", signal.SIGTERM: "frogswim: terminated\n"}
 
 
+def as_from_a_terminal():
+    """A child's SIGINT as a terminal gives it (`preexec_fn`): a test run started in the
+    background (`cmd &` in a script) ignores SIGINT, and its children would inherit that."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _frogswim_stalled(tmp_path, stall, argv):
     (tmp_path / "sitecustomize.py").write_text(SITE)
     mark = tmp_path / "stalled"
@@ -55,6 +62,7 @@ def _frogswim_stalled(tmp_path, stall, argv):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=as_from_a_terminal,
     )
     for _ in range(600):
         if mark.exists() or proc.poll() is not None:
