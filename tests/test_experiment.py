@@ -1,7 +1,9 @@
 """`frogswim experiment`: a grid of training runs on a local Ray (needs .[experiments])."""
 
+import contextlib
 import csv
 import json
+import os
 import statistics
 
 import pytest
@@ -219,12 +221,18 @@ def test_trials_sharing_a_reward_and_config_share_their_optima():
 
 def _started_then_stopped(command, out, sig):
     """Run `command` until a trial has written a new checkpoint, then send `sig`: its exit
-    code, its stderr, and the processes it had started that are still alive 60 s later."""
+    code, its stderr, the processes it had started that are still alive 60 s later, and the
+    addresses its processes listened on just before."""
     import os
     import subprocess
     import time
 
     import psutil
+
+    def under_8_gb():  # Ray's default object store is mapped into every worker: over 8 GB here
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_AS, (8 * 10**9, 8 * 10**9))
 
     proc = subprocess.Popen(
         command,
@@ -232,6 +240,7 @@ def _started_then_stopped(command, out, sig):
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=under_8_gb,
     )
     started, descendants = time.time(), {}
     before = set(out.glob("trials/*/checkpoints/*.zip"))
@@ -245,17 +254,25 @@ def _started_then_stopped(command, out, sig):
         time.sleep(0.2)
     assert new_checkpoints(), "no trial went on"
     assert len(descendants) >= 3  # Ray's daemons and the trials' workers
+    listening = set()
+    for p in [psutil.Process(proc.pid), *descendants.values()]:
+        with contextlib.suppress(psutil.Error):
+            for c in p.net_connections(kind="inet"):
+                if c.status == psutil.CONN_LISTEN:
+                    listening.add(c.laddr.ip)
     os.kill(proc.pid, sig)
     _, err = proc.communicate(timeout=120)
     _, alive = psutil.wait_procs([p for p in descendants.values() if p.is_running()], 60)
-    return proc.returncode, err, [p.name() for p in alive]
+    return proc.returncode, err, [p.name() for p in alive], listening
 
 
 @pytest.mark.slow
 def test_a_stopped_experiment_leaves_no_process_behind_and_resumes(tmp_path):
     """SIGTERM of `frogswim experiment` mid-trial is one line and 143, SIGKILL is SIGKILL;
     after either, no process it started (Ray's daemons, agents, trial workers) lives on, and
-    the same command then resumes the experiment to its end."""
+    the same command then resumes the experiment to its end. Both runs are under an 8 GB
+    address-space cap (`ulimit -v`), where Ray's defaults hang, and Ray listens on the
+    loopback address alone."""
     import signal
     import sys
 
@@ -264,32 +281,62 @@ def test_a_stopped_experiment_leaves_no_process_behind_and_resumes(tmp_path):
     out = tmp_path / "out"
     command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
     command += ["--out", str(out), "--num-cpus", "2"]
-    code, err, alive = _started_then_stopped(command, out, signal.SIGTERM)
+    code, err, alive, listening = _started_then_stopped(command, out, signal.SIGTERM)
     assert (code, err, alive) == (143, "frogswim: terminated\n", [])
-    code, err, alive = _started_then_stopped(command, out, signal.SIGKILL)
+    # Ray's servers (GCS, raylet, workers) listen on the loopback address alone.
+    assert listening and listening <= {"127.0.0.1", "::ffff:127.0.0.1", "::1"}, listening
+    code, err, alive, _ = _started_then_stopped(command, out, signal.SIGKILL)
     assert (code, alive) == (-signal.SIGKILL, [])
     assert main(command[3:]) == 0
     assert {row["status"] for row in _rows(out).values()} == {"finished"}
 
 
 @pytest.mark.parametrize("dashboard", [False, True])
-def test_a_local_ray_has_no_dashboard_unless_asked_and_then_on_loopback(monkeypatch, dashboard):
+def test_a_local_ray_is_on_loopback_with_a_small_store_and_no_default_dashboard(
+    monkeypatch, dashboard
+):
     import ray
 
     from frog_env.agents import ray_session
 
     seen = {}
+    monkeypatch.delenv(ray_session.LOCAL_ONLY[0], raising=False)
     monkeypatch.setattr(ray, "init", lambda **kwargs: seen.update(kwargs))
     monkeypatch.setattr(ray, "shutdown", lambda: None)
     monkeypatch.setattr(ray_session, "_watch_session", lambda: None)
     with ray_session.ray_session(None, 1, dashboard):
         pass
     assert seen["address"] == "local" and seen["include_dashboard"] is dashboard
+    assert seen["object_store_memory"] <= 2**30  # mapped whole into every worker
+    assert os.environ[ray_session.LOCAL_ONLY[0]] == "0"  # Ray's servers on 127.0.0.1 alone
     assert seen.get("dashboard_host") == ("127.0.0.1" if dashboard else None)
     assert (
         build_parser().parse_args(["experiment", "--config", "seeds", "--out", "x"]).dashboard
         is False
     )
+
+
+def test_an_address_space_cap_too_small_for_ray_is_one_line_before_it_starts(tmp_path):
+    """Under `ulimit -v` 3 GB Ray's processes crash in C++ (SIGABRT), out of Python's reach."""
+    import resource
+    import subprocess
+    import sys
+
+    def under_3_gb():
+        resource.setrlimit(resource.RLIMIT_AS, (3 * 10**9, 3 * 10**9))
+
+    spec = _write(tmp_path / "tiny.yaml", TINY)
+    command = [sys.executable, "-m", "frog_env.cli", "experiment", "--config", str(spec)]
+    done = subprocess.run(
+        [*command, "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        preexec_fn=under_3_gb,
+    )
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr.count("\n") == 1
+    assert "at least 4 GB, and ulimit -v allows 3.00 GB" in done.stderr
 
 
 def test_an_apg_base_is_refused(tmp_path):

@@ -293,8 +293,6 @@ def run_experiment(
 ) -> dict[str, Any]:
     """Run (or resume) the experiment `source` into `out_dir`; returns the rows of
     results.csv and the counts of trials and finished trials."""
-    from ray import tune
-
     experiment = load_experiment(source)
     address = address or os.environ.get("RAY_ADDRESS")
     if address and (num_cpus is not None or dashboard):
@@ -320,6 +318,8 @@ def run_experiment(
     trials_dir = out / "trials"
 
     with ray_session(address, num_cpus, dashboard):
+        from ray import tune  # after the session: a local one binds loopback if Ray is new
+
         optima = shared_optima(experiment, out)
         trainable = tune.with_resources(
             tune.with_parameters(

@@ -1,13 +1,14 @@
 """The Ray of `frogswim experiment` (docs/scaling.md): a local one of its own (or a cluster
-joined by address), its dashboard off unless asked for (then on 127.0.0.1), the command's own
-signal handlers kept, and a watchdog process that ends every process the command started in
-Ray once the command ends, however it ends (SIGKILL included)."""
+joined by address) listening on 127.0.0.1 alone, its dashboard off unless asked for, the
+command's own signal handlers kept, and a watchdog process that ends every process the
+command started in Ray once the command ends, however it ends (SIGKILL included)."""
 
 from __future__ import annotations
 
 import contextlib
 import logging
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -15,12 +16,32 @@ import threading
 
 from .run_config import RunConfigError
 
+# Trials pass Ray only their small parameters and metrics (models go to disk), so a local Ray's
+# object store is kept small: Ray's default (30 % of memory) is mapped into every worker, which
+# fails under an address-space cap (`ulimit -v`) and leaves the driver waiting for ever.
+LOCAL_OBJECT_STORE_BYTES = 256 * 2**20
+# Below this address-space cap Ray 2.61's processes crash in C++ (SIGABRT or SIGSEGV, beyond
+# Python's reach) instead of raising: measured to start at 4.1 GB and crash at 3.6 GB.
+RAY_ADDRESS_SPACE_FLOOR = 4 * 10**9
+# Ray's switch for a machine-local Ray (its default on macOS and Windows): the node's address
+# is 127.0.0.1, and its servers (GCS, raylet, workers, agents) listen there alone. Read once,
+# when Ray is first imported.
+LOCAL_ONLY = ("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+
 
 @contextlib.contextmanager
 def ray_session(address: str | None, num_cpus: int | None, dashboard: bool):
     """Ray, started (or joined) for the block, and shut down after it."""
+    if not address:
+        os.environ.setdefault(*LOCAL_ONLY)
     import ray
 
+    cap = resource.getrlimit(resource.RLIMIT_AS)[0]
+    if cap != resource.RLIM_INFINITY and cap < RAY_ADDRESS_SPACE_FLOOR:
+        raise RunConfigError(
+            f"Ray needs an address space of at least {RAY_ADDRESS_SPACE_FLOOR / 1e9:.0f} GB, and "
+            f"ulimit -v allows {cap / 1e9:.2f} GB; raise the cap to run an experiment"
+        )
     # Ray's driver installs its own SIGTERM handler, which aborts the process, and Tune turns
     # Ctrl-C into a stop that looks like an end: the command's own handlers are kept, so a
     # signal ends it with one line, Tune's state kept for the rerun to resume.
@@ -32,13 +53,14 @@ def ray_session(address: str | None, num_cpus: int | None, dashboard: bool):
         ray.init(
             address=address or "local",
             num_cpus=num_cpus,
+            **({} if address else {"object_store_memory": LOCAL_OBJECT_STORE_BYTES}),
             include_dashboard=dashboard,
             **({"dashboard_host": "127.0.0.1"} if dashboard else {}),
             ignore_reinit_error=True,
             log_to_driver=False,
             logging_level=logging.WARNING,  # no "Started a local Ray instance" line
         )
-    except (MemoryError, RuntimeError, ConnectionError, OSError) as exc:
+    except Exception as exc:  # Ray raises bare Exception when its node does not come up
         lines = str(exc).strip().splitlines() or [type(exc).__name__]
         raise RunConfigError(
             f"Ray did not start ({lines[-1][:160]!r}); it needs several GB of address space "
@@ -47,6 +69,12 @@ def ray_session(address: str | None, num_cpus: int | None, dashboard: bool):
     for signum, handler in handlers.items():
         if handler is not None:
             signal.signal(signum, handler)
+    if not address and ray.util.get_node_ip_address() != "127.0.0.1":
+        print(
+            "frogswim: warning: Ray was imported before the experiment began (or "
+            f"{LOCAL_ONLY[0]} is set), so its servers listen on every interface",
+            file=sys.stderr,
+        )
     watchdog = None if address else _watch_session()
     try:
         yield
