@@ -54,7 +54,6 @@ def test_algo_flag_must_match_the_config(tmp_path, capsys):
     assert "the config trains apg" in capsys.readouterr().err
 
 
-@pytest.mark.slow
 def test_a_run_folder_as_ppo_runs_have_and_a_reproducible_resume(tmp_path, capsys):
     config = write_config(tmp_path / "apg.yaml")
     run, whole = tmp_path / "run", tmp_path / "whole"

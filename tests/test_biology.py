@@ -84,7 +84,10 @@ def report(model, tmp_path_factory):
         replicates=40,
         seed=3,
         rhythm_grid=(5, 5, 3, 3),
-        command="frogswim biology --out X --grid 9 9 5",
+        command="frogswim biology --ioc --out X --grid 9 9 5",
+        ioc=True,
+        ioc_replicates=10,
+        ioc_options={"start_speeds": 2},
     )
     return out, result["scan"], coarse
 
@@ -93,14 +96,42 @@ def test_report_markdown_is_reproducible_from_its_json(report):
     out, _, _ = report
     saved = json.loads((out / "biology.json").read_text())
     assert biology_report.biology_markdown(saved) == (out / "biology.md").read_text()
-    assert biology_report.figure_names(saved) == [
-        "objective_maps.png",
-        "optimum_path.png",
-        "distance.png",
-        "phase.png",
-    ]
+    names = biology_report.figure_names(saved)
+    part_2 = ["objective_maps.png", "optimum_path.png", "distance.png", "phase.png"]
+    assert [n for n in names if not n.startswith("ioc_")] == part_2
+    assert len(names) == 8  # and part 1's four
     for name in biology_report.figure_names(saved):
         assert (out / name).stat().st_size > 10_000
+
+
+def test_ioc_report_is_recomputable_from_its_json(report):
+    """Part 1 (inverse optimal control): its numbers follow from the numbers next to them:
+    each held-out distance from the predicted stroke and the frog's table row, RMSE from the
+    z-scores, each prediction's optimum from the fit's plus the shift, and the verdict opens
+    the report."""
+    out, _, _ = report
+    saved = json.loads((out / "biology.json").read_text())
+    md = (out / "biology.md").read_text()
+    assert md.index("## Verdict") < md.index("## Part 1") < md.index("## Part 2")
+    r, frogs = saved["ioc"], saved["scan"]["frogs"]
+    z_all = []
+    for k, row in enumerate(r["lofo"]["rows"]):
+        m, s = frogs[k]["mean"], frogs[k]["sd"]
+        z = [(row["optimum"][a] - m[a]) / s[a] for a in ("trans", "rot", "phase")]
+        assert row["held_out_distance"] == pytest.approx(np.linalg.norm(z), rel=1e-9)
+        lo, hi = row["held_out_range_near_fit"]
+        assert lo <= hi
+        z_all += z
+    assert r["lofo"]["agreement"]["rmse_sd"] == pytest.approx(np.sqrt(np.mean(np.square(z_all))))
+    for c in r["ceiling"]:
+        assert c["distance"] == pytest.approx(c["distances"][c["frog"] - 1], rel=1e-12)
+    for p in r["prediction"].values():
+        for a in ("trans", "rot", "phase"):
+            assert p["optimum"][a] == pytest.approx(r["fit"]["optimum"][a] + p["shift"][a])
+    weights = np.array(list(r["fit"]["weights"].values()))
+    assert weights.min() >= 0 and weights.sum() == pytest.approx(1.0)
+    assert saved["verdict"]["text"] == r["verdict"]["text"]
+    assert [row["v0"] for row in r["start_speeds"]["rows"]][0] == 0.0
 
 
 def test_every_scanned_parameter_is_reported(report):

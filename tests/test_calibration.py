@@ -123,7 +123,6 @@ def fits(model):
     }
 
 
-@pytest.mark.slow
 def test_minimax_on_the_paper_targets(fits):
     """Within the documented box the worst residual is <= 13 % (docs/model.md §7's study found
     12.1 % over a wider box), no larger than least squares' worst, and least squares' cost
@@ -221,7 +220,6 @@ def test_an_unreachable_leg_counts_as_infeasible(model):
     assert abs(z[rows.index("T1")]) < calibration.INFEASIBLE_Z
 
 
-@pytest.mark.slow
 def test_cross_validation_leaves_each_group_out(model):
     """A fold's fit does not see its group: with T6 left out the minimax fit to six targets
     is that of six targets alone, and the candidate's score is the mean of its held-out

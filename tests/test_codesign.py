@@ -30,7 +30,6 @@ def test_a_design_keeps_the_calibrated_area(model):
     np.testing.assert_allclose(foot["foot.base_half_width"] / (calibrated / lengths), shares)
 
 
-@pytest.mark.slow
 def test_the_best_stroke_of_a_foot_beats_a_fine_grid(model, capped):
     """The calibrated foot's best stroke under a power cap (a ridge along the cap, several
     local optima in the phase) is at least the best of a 41 x 41 x 21 grid, by `simulate`."""
@@ -48,7 +47,6 @@ def test_the_best_stroke_of_a_foot_beats_a_fine_grid(model, capped):
     assert capped["calibrated"]["reward"] >= grid_best - 1e-9
 
 
-@pytest.mark.slow
 def test_the_record_is_the_models_own_value_of_its_designs(model, capped):
     """The optimum's and the calibrated foot's rewards are `simulate`'s at their designs, the
     optimum keeps the area, lies in the box, and is at least the calibrated foot's."""
@@ -71,7 +69,6 @@ def test_the_record_is_the_models_own_value_of_its_designs(model, capped):
     assert capped["calibrated_over_optimum"] <= 1.0
 
 
-@pytest.mark.slow
 def test_without_a_cap_speed_takes_the_corner_stroke(model):
     """Peak velocity: the best stroke of any foot is the box's corner (the largest foot
     velocities; docs/biology.md), found from a coarse grid; under foot_mass the area is free."""
@@ -84,7 +81,6 @@ def test_without_a_cap_speed_takes_the_corner_stroke(model):
     assert record["area_ratio"] != pytest.approx(1.0)
 
 
-@pytest.mark.slow
 def test_the_report_is_made_from_the_json_alone(capped, tmp_path):
     codesign.write_report(capped, tmp_path)
     record = json.loads((tmp_path / "codesign.json").read_text())

@@ -178,6 +178,53 @@ def test_summary_is_mean_and_sd_over_seeds_of_each_other_cell():
     assert cells["b"]["ratio"] == pytest.approx((0.3, statistics.stdev([0.2, 0.4])))
 
 
+def test_results_csv_and_summary_are_tunes_results_as_rows(tmp_path):
+    """result_row reads a Tune result (finished, failed with its last error line, or cut
+    short), results.csv holds the rows, and summary.md the mean +- s.d. of each cell."""
+    from types import SimpleNamespace
+
+    from frog_env.agents.experiment_results import result_row, write_results_csv, write_summary
+
+    spec = experiment.Experiment(
+        "x.yaml", {"seed": 0}, 64, {"env_kwargs.reward": ["a", "b"], "seed": [0, 1]}
+    )
+    metrics = {c: 1.0 for c in SUMMARY_COLUMNS}
+
+    def result(reward, seed, ratio=None, error=None):
+        done = None if ratio is None else {**metrics, "ratio": ratio, "timesteps": 64}
+        config = {"env_kwargs.reward": reward, "seed": seed}
+        return SimpleNamespace(config=config, metrics=done, error=error)
+
+    rows = [
+        result_row(spec, r)
+        for r in (
+            result("a", 0, 0.5),
+            result("a", 1, 0.9),
+            result("b", 0, error=RuntimeError("Traceback ...\nValueError: bad stroke")),
+            result("b", 1),
+        )
+    ]
+    assert [r["status"] for r in rows] == ["finished", "finished", "failed", "unfinished"]
+    assert rows[2]["error"] == "ValueError: bad stroke"
+    write_results_csv(tmp_path / "results.csv", spec, rows)
+    with open(tmp_path / "results.csv") as fh:
+        read = list(csv.DictReader(fh))
+    assert [(r["env_kwargs.reward"], r["seed"], r["status"]) for r in read] == [
+        ("a", "0", "finished"),
+        ("a", "1", "finished"),
+        ("b", "0", "failed"),
+        ("b", "1", "unfinished"),
+    ]
+    assert [float(r["ratio"]) for r in read[:2]] == [0.5, 0.9]
+    write_summary(tmp_path, spec, rows)
+    md = (tmp_path / "summary.md").read_text()
+    sd = statistics.stdev([0.5, 0.9])
+    assert f"| a | 2 | 1 +- 0 | {0.7:.4g} +- {sd:.2g} |" in md  # b has no finished trial
+    assert "| b |" not in md
+    assert "- `env_kwargs.reward=b,seed=0`: ValueError: bad stroke" in md
+    assert (tmp_path / "summary.png").stat().st_size > 5_000
+
+
 def test_ray_failing_to_start_is_one_line(tmp_path, capsys, monkeypatch):
     """What Ray raises when it cannot start (under an address-space cap, say), injected."""
     import ray
@@ -316,6 +363,7 @@ def test_a_local_ray_is_on_loopback_with_a_small_store_and_no_default_dashboard(
     )
 
 
+@pytest.mark.slow
 def test_an_address_space_cap_too_small_for_ray_is_one_line_before_it_starts(tmp_path):
     """Under `ulimit -v` 3 GB Ray's processes crash in C++ (SIGABRT), out of Python's reach."""
     import resource

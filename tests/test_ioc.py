@@ -3,13 +3,11 @@ regions against random sampling, the ceiling against an exact linear-programming
 the inner problem against an exhaustive scan, and the report's numbers recomputed from its
 JSON."""
 
-import json
-
 import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from frog_env.research import biology, biology_report, ioc, ioc_study
+from frog_env.research import ioc, ioc_study
 from frog_env.research.biology_grid import stroke_fields
 from frog_env.research.frogs import FrogKinematics, live_frogs
 
@@ -164,58 +162,6 @@ def test_cyclic_start_ends_where_it_began(model):
     v = ioc_study.cyclic_speed(model, frog)
     end = model.simulate(*frog.mean, v, series=False, work=False).end_velocity
     assert 0.1 < v < 2.0 and float(end) == pytest.approx(v, abs=1e-5)
-
-
-@pytest.fixture(scope="module")
-def ioc_report(coarse, tmp_path_factory):
-    out = tmp_path_factory.mktemp("ioc")
-    record = biology.write_report(
-        coarse,
-        out,
-        grid=(9, 9, 5),
-        replicates=20,
-        seed=3,
-        rhythm_grid=(3, 3, 3, 3),
-        command="frogswim biology --ioc",
-        ioc=True,
-        ioc_replicates=40,
-        ioc_options={"start_speeds": 2},
-    )
-    return out, record
-
-
-@pytest.mark.slow
-def test_ioc_report_is_reproducible_and_recomputable_from_its_json(ioc_report):
-    """The markdown and figures come from the JSON; the part-1 numbers follow from the
-    numbers next to them: each held-out distance from the predicted stroke and the frog's
-    table row, RMSE from the z-scores, each prediction's optimum from the fit's plus the
-    shift, and the verdict opens the report."""
-    out, _ = ioc_report
-    saved = json.loads((out / "biology.json").read_text())
-    md = (out / "biology.md").read_text()
-    assert biology_report.biology_markdown(saved) == md
-    assert md.index("## Verdict") < md.index("## Part 1") < md.index("## Part 2")
-    for name in biology_report.figure_names(saved):
-        assert (out / name).stat().st_size > 10_000
-    r, frogs = saved["ioc"], saved["scan"]["frogs"]
-    z_all = []
-    for k, row in enumerate(r["lofo"]["rows"]):
-        m, s = frogs[k]["mean"], frogs[k]["sd"]
-        z = [(row["optimum"][a] - m[a]) / s[a] for a in ("trans", "rot", "phase")]
-        assert row["held_out_distance"] == pytest.approx(np.linalg.norm(z), rel=1e-9)
-        lo, hi = row["held_out_range_near_fit"]
-        assert lo <= hi
-        z_all += z
-    assert r["lofo"]["agreement"]["rmse_sd"] == pytest.approx(np.sqrt(np.mean(np.square(z_all))))
-    for c in r["ceiling"]:
-        assert c["distance"] == pytest.approx(c["distances"][c["frog"] - 1], rel=1e-12)
-    for p in r["prediction"].values():
-        for a in ("trans", "rot", "phase"):
-            assert p["optimum"][a] == pytest.approx(r["fit"]["optimum"][a] + p["shift"][a])
-    weights = np.array(list(r["fit"]["weights"].values()))
-    assert weights.min() >= 0 and weights.sum() == pytest.approx(1.0)
-    assert saved["verdict"]["text"] == r["verdict"]["text"]
-    assert [row["v0"] for row in r["start_speeds"]["rows"]][0] == 0.0
 
 
 def test_strokes_to_detect_a_shift_by_the_normal_approximation():

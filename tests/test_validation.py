@@ -41,7 +41,6 @@ def test_rows_recomputed_by_scipy(model):
         )
 
 
-@pytest.mark.slow
 def test_rows_recomputed_by_sklearn_and_a_loop_over_models(model, record):
     """V8 by scikit-learn's PLS on strokes simulated one call apiece, V12 by a plain loop
     over models with the paper's 500 draws: each equals the table's value."""
@@ -108,7 +107,6 @@ def test_max_location_is_exact_for_a_parabola():
     assert trans[0] == pytest.approx(37.0) and rot[0] == 100.0
 
 
-@pytest.mark.slow
 def test_validate_command_writes_the_table(tmp_path, capsys):
     assert main(["validate", "--json", "--out", str(tmp_path)]) == 0
     printed = json.loads(capsys.readouterr().out)
