@@ -43,3 +43,20 @@ def test_results_are_bit_identical_across_thread_counts_and_scheduling(model, ow
         for name in SUMMARY_FIELDS:
             batch = np.frombuffer(runs[0][name], dtype=np.float64)[i]
             assert np.asarray(alone[name]).tobytes() == batch.tobytes(), name
+
+
+def test_the_parallel_kernel_opens_one_parallel_region_per_call(model):
+    """numba makes a parallel region of every array expression in a parallel function, and
+    each region wakes the threads (about 60 us under passive waiting, docs/numerics.md §9):
+    the kernel's parallel build must hold its loop over chunks alone. Compiled afresh here,
+    since a build loaded from numba's cache carries no diagnostics."""
+    from frog_env.kernel import integrator
+
+    model.simulate(np.full(64, 0.4), np.full(64, 20.0), np.zeros(64), series=False)
+    fresh = numba.njit(parallel=True)(integrator._integrate_strokes)
+    n = integrator.PARALLEL_MIN_STROKES
+    p_values, lp_values = model._kernel_params
+    strokes = (np.full(n, 0.4), np.full(n, 20.0), np.zeros(n), np.zeros(n))
+    fresh(*strokes, p_values, lp_values, None, None, model.steps, False, False, 2)
+    diagnostics = fresh.overloads[fresh.signatures[0]].metadata["parfor_diagnostics"]
+    assert len(diagnostics.get_parfors()) == 1

@@ -303,6 +303,22 @@ def _integrate_chunk(
     return first_non_finite(summary, series, lo, hi, with_work)  # in the thread, hot in cache
 
 
+# Called, not written inline, by `_integrate_strokes`: in its parallel build numba would
+# turn each array expression into a parallel region of its own, and under passive waiting
+# every region costs a wake-up of the threads, about 60 us (docs/numerics.md §9).
+@njit
+def _half_step_tanh_u(steps):
+    """tanh(u) on the half-step grid: u is a function of the fraction of the stroke alone,
+    so one table serves every stroke, whatever its duration."""
+    return np.tanh(kinematics.stroke_clock(0.5 * np.arange(2 * steps + 1) / steps, 1.0))
+
+
+@njit
+def _chunk_bounds(n, chunks):
+    """The first stroke of each of `chunks` contiguous blocks of n, then n."""
+    return np.linspace(0, n, chunks + 1).astype(np.int64)
+
+
 def _integrate_strokes(
     trans,
     rot,
@@ -326,10 +342,7 @@ def _integrate_strokes(
     n = trans.shape[0]
     summary = np.empty((n, N_SUMMARY))
     series = np.empty((N_CHANNELS, steps + 1, n if keep_series else 0))
-    # tanh(u) on the half-step grid: u is a function of the fraction of the stroke alone, so
-    # one table serves every stroke, whatever its duration.
-    tanh_u = np.tanh(kinematics.stroke_clock(0.5 * np.arange(2 * steps + 1) / steps, 1.0))
-    bounds = np.linspace(0, n, chunks + 1).astype(np.int64)
+    tanh_u, bounds = _half_step_tanh_u(steps), _chunk_bounds(n, chunks)
     non_finite = np.empty(chunks, dtype=np.int64)
     for c in prange(chunks):
         non_finite[c] = _integrate_chunk(
