@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import quad
 
 from frog_env.kernel import vecmath
-from frog_env.kernel.peaks import quintic_peak, sampled_extremum
+from frog_env.kernel.peaks import quintic_peak, sampled_extrema
 from frog_env.physics import hydrodynamics, kinematics
 
 
@@ -92,22 +92,47 @@ def test_quintic_peak_is_exact_for_a_quintic(t_peak):
     u = t - t_peak  # v = 1 - u^2 + 0.2 u^3 - 0.1 u^5: maximum 1 at u = 0
     velocity, acceleration = 1 - u**2 + 0.2 * u**3 - 0.1 * u**5, -2 * u + 0.6 * u**2 - 0.5 * u**4
     k = int(np.ceil(t_peak / h))  # the samples k - 1, k bracket the peak
-    value, time = quintic_peak(velocity, acceleration, k, (k - 0.5) * h, h)
+    beside = np.zeros_like(velocity)  # another stroke's column, not to be read
+    value, time = quintic_peak(
+        np.column_stack([beside, velocity]),
+        np.column_stack([beside, acceleration]),
+        1,
+        k,
+        (k - 0.5) * h,
+        h,
+    )
     assert value == pytest.approx(1.0, abs=1e-14)
     assert time == pytest.approx(t_peak, abs=1e-9)
 
 
-@pytest.mark.parametrize("t_peak, sign", [(0.537, 1.0), (0.11, -1.0), (1.93, 1.0)])
-def test_sampled_extremum_is_exact_for_a_quartic(t_peak, sign):
-    """Samples of a quartic with its extremum between samples (a minimum for sign -1), also
-    next to the stroke's ends: the force peaks' refinement reproduces it exactly."""
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_sampled_extrema_are_exact_for_quartics(sign):
+    """Samples of quartics with their extremum between samples (minima for sign -1), also
+    next to the stroke's ends, one stroke per column: the force peaks' refinement reproduces
+    each exactly, whatever the other strokes of the batch."""
+    t_peaks = np.array([0.537, 0.11, 1.93, 1.0])
     h, t = 0.1, np.linspace(0.0, 2.0, 21)
-    u = t - t_peak  # sign * y = 2 - u^2 + 0.3 u^3 - 0.2 u^4: maximum 2 at u = 0
+    u = t[:, None] - t_peaks  # sign * y = 2 - u^2 + 0.3 u^3 - 0.2 u^4: maximum 2 at u = 0
     y = sign * (2.0 - u**2 + 0.3 * u**3 - 0.2 * u**4)
-    k = int(np.argmax(sign * y))
-    offset, value = sampled_extremum(y, k, sign, h)
-    assert value == pytest.approx(2.0, abs=1e-13)
-    assert k * h + offset == pytest.approx(t_peak, abs=1e-9)
+    k = np.argmax(sign * y, axis=0)
+    offset, value = np.empty(4), np.empty(4)
+    sampled_extrema(
+        y, k, sign, np.full(4, h), offset, value, np.zeros((9, 4)), np.empty(4, np.int8)
+    )
+    np.testing.assert_allclose(value, 2.0, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(k * h + offset, t_peaks, rtol=0, atol=1e-9)
+    alone_offset, alone_value = np.empty(1), np.empty(1)
+    sampled_extrema(
+        y[:, 1:2].copy(),
+        k[1:2],
+        sign,
+        np.full(1, h),
+        alone_offset,
+        alone_value,
+        np.zeros((9, 1)),
+        np.empty(1, np.int8),
+    )
+    assert (alone_offset[0], alone_value[0]) == (offset[1], value[1])
 
 
 def test_thrust_components_add_up_exactly(model):

@@ -253,13 +253,13 @@ def _integrate_chunk(
     peak_v, peak_t, peak_k = np.empty(m), np.empty(m), np.zeros(m, dtype=np.int64)
     sampled_peaks(reported_v, reported_a, h, peak_v, peak_t, peak_k)
     thrust, drag, amass = samples[SAMPLE.thrust], samples[SAMPLE.drag], samples[SAMPLE.added_mass]
-    k_extremes = force_extremes(thrust, drag, amass)
+    extremes = force_extremes(thrust, drag, amass, h)
     for j in range(m):  # per-stroke summaries from the samples
         i = lo + j
         p_j = stroke_parameters(p, table, j)
         if peak_k[j] > 0:
             peak_v[j], peak_t[j] = quintic_peak(
-                reported_v[:, j], reported_a[:, j], peak_k[j], peak_t[j], h[j]
+                reported_v, reported_a, j, peak_k[j], peak_t[j], h[j]
             )
         write_summary(
             summary,
@@ -271,11 +271,9 @@ def _integrate_chunk(
             reported_v[steps, j],
             velocity[steps, j],
             x[j],
-            thrust[:, j],
-            drag[:, j],
-            amass[:, j],
-            k_extremes[:, j],
-            impulses[:, j],
+            extremes,
+            j,
+            impulses,
             impulse_first_half[j],
         )
         if with_work:

@@ -20,7 +20,6 @@ from .dynamics import (
     stroke_parameters,
 )
 from .fields import CHANNEL, CHANNELS, SUMMARIES, SUMMARY, WORK_CHANNELS, WORK_SUMMARIES
-from .peaks import sampled_extremum
 from .vecmath import cos
 
 
@@ -134,20 +133,19 @@ def write_summary(
     glide_v,
     end_v,
     distance,
-    thrust,
-    drag,
-    amass,
-    k_extremes,
+    extremes,
+    j,
     impulses,
     impulse_first_half,
 ):
-    """Fill stroke i's row of `summary` (all but work): `k_extremes` are the samples of
-    `force_extremes`, `impulses` the stroke's column of the IMPULSE rows. Indexed, not
-    through a view of the row: a view counts a reference to `summary`, which every thread
-    writes."""
-    k_max, k_min = k_extremes[0], k_extremes[1]
-    dt_max, thrust_max = sampled_extremum(thrust, k_max, 1.0, h)
-    dt_min, minus_thrust_min = sampled_extremum(thrust, k_min, -1.0, h)
+    """Fill stroke i's row of `summary` (all but work): the stroke is column j of
+    `extremes`, `force_extremes`' results, and of `impulses`, the IMPULSE rows.
+    Indexed, not through views of a row or column: a view counts a reference to its array
+    (and `summary` is written by every thread)."""
+    k_extremes, offsets, values = extremes
+    k_max, k_min = k_extremes[0, j], k_extremes[1, j]
+    dt_max, thrust_max = offsets[0, j], values[0, j]
+    dt_min, minus_thrust_min = offsets[1, j], values[1, j]
     summary[i, SUMMARY.peak_velocity], summary[i, SUMMARY.peak_velocity_time] = peak_v, peak_t
     summary[i, SUMMARY.glide_velocity] = glide_v
     summary[i, SUMMARY.end_velocity] = end_v
@@ -161,11 +159,12 @@ def write_summary(
     summary[i, SUMMARY.peak_negative_thrust_time_frac] = (
         summary[i, SUMMARY.peak_negative_thrust_time] / duration
     )
-    summary[i, SUMMARY.peak_drag_thrust] = sampled_extremum(drag, k_extremes[2], 1.0, h)[1]
-    summary[i, SUMMARY.peak_added_mass_thrust] = sampled_extremum(amass, k_extremes[3], 1.0, h)[1]
-    drag_t, drag_r = impulses[IMPULSE.drag_translational], impulses[IMPULSE.drag_rotational]
-    amass_t = impulses[IMPULSE.added_mass_translational]
-    amass_r = impulses[IMPULSE.added_mass_rotational]
+    summary[i, SUMMARY.peak_drag_thrust] = values[2, j]
+    summary[i, SUMMARY.peak_added_mass_thrust] = values[3, j]
+    drag_t = impulses[IMPULSE.drag_translational, j]
+    drag_r = impulses[IMPULSE.drag_rotational, j]
+    amass_t = impulses[IMPULSE.added_mass_translational, j]
+    amass_r = impulses[IMPULSE.added_mass_rotational, j]
     total, drag_sum, amass_sum, translational, rotational = hydrodynamics.thrust_parts(
         drag_t, drag_r, amass_t, amass_r
     )
@@ -177,7 +176,7 @@ def write_summary(
     summary[i, SUMMARY.impulse_drag_rotational] = drag_r
     summary[i, SUMMARY.impulse_added_mass_translational] = amass_t
     summary[i, SUMMARY.impulse_added_mass_rotational] = amass_r
-    summary[i, SUMMARY.impulse_body_drag] = impulses[IMPULSE.body_drag]
+    summary[i, SUMMARY.impulse_body_drag] = impulses[IMPULSE.body_drag, j]
     summary[i, SUMMARY.impulse_first_half] = impulse_first_half
     summary[i, SUMMARY.impulse_second_half] = total - impulse_first_half
 

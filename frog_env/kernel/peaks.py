@@ -52,8 +52,10 @@ def sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
 
 
 @njit
-def quintic_peak(velocity, acceleration, k, t_estimate, h):
-    """(value, time) of the maximum between samples k-1 and k on the quintic Hermite
+def quintic_peak(velocity, acceleration, j, k, t_estimate, h):
+    """(value, time) of stroke j's maximum (column j of (samples, strokes) arrays;
+    indexed, since a view of the column would count a reference) between samples k-1 and k
+    on the quintic Hermite
     interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the stroke's end),
     starting from the cubic's `t_estimate`: error O(h^6) where the cubic's is O(h^4), which
     would otherwise set the step count needed for the 1e-5 accuracy target.
@@ -64,11 +66,15 @@ def quintic_peak(velocity, acceleration, k, t_estimate, h):
     bracket alone, so the peak stays a smooth function of the stroke and the morphology
     (the calibration differentiates it) as the maximum crosses a sample."""
     centre = min(k, velocity.shape[0] - 2)
-    v_before, v_mid, v_after = velocity[centre - 1], velocity[centre], velocity[centre + 1]
+    v_before, v_mid, v_after = (
+        velocity[centre - 1, j],
+        velocity[centre, j],
+        velocity[centre + 1, j],
+    )
     d_before, d_mid, d_after = (
-        h * acceleration[centre - 1],
-        h * acceleration[centre],
-        h * acceleration[centre + 1],
+        h * acceleration[centre - 1, j],
+        h * acceleration[centre, j],
+        h * acceleration[centre + 1, j],
     )
     even = 0.5 * (v_after + v_before) - v_mid  # c2 + c4
     odd = 0.5 * (v_after - v_before) - d_mid  # c3 + c5
@@ -109,56 +115,105 @@ def _largest_samples(y, sign, k_largest):
 
 
 @njit
-def force_extremes(thrust, drag, amass):
-    """Sample indices (4, strokes) of each stroke's largest and smallest thrust and largest
-    drag and added-mass thrusts, the first of equals as np.argmax. One pass per extremum: a
-    loop that tracked all four would write too many arrays for LLVM to vectorize it."""
-    k_extremes = np.empty((4, thrust.shape[1]), dtype=np.int64)
+def force_extremes(thrust, drag, amass, h):
+    """Each stroke's largest and smallest thrust and largest drag and added-mass thrusts
+    (columns of the (samples, strokes) arrays; `h` the strokes' steps): their samples (4,
+    strokes), the first of equals as np.argmax, and, located between samples by
+    `sampled_extrema`, their offsets in time from those samples and their values (4,
+    strokes; the smallest thrust's negated). One pass per extremum: a loop that tracked all
+    four would write too many arrays for LLVM to vectorize it."""
+    m = thrust.shape[1]
+    k_extremes = np.empty((4, m), dtype=np.int64)
+    offsets, values = np.empty((4, m)), np.empty((4, m))
+    scratch, state = np.zeros((9, m)), np.empty(m, dtype=np.int8)
     _largest_samples(thrust, 1.0, k_extremes[0])
     _largest_samples(thrust, -1.0, k_extremes[1])
     _largest_samples(drag, 1.0, k_extremes[2])
     _largest_samples(amass, 1.0, k_extremes[3])
-    return k_extremes
+    sampled_extrema(thrust, k_extremes[0], 1.0, h, offsets[0], values[0], scratch, state)
+    sampled_extrema(thrust, k_extremes[1], -1.0, h, offsets[1], values[1], scratch, state)
+    sampled_extrema(drag, k_extremes[2], 1.0, h, offsets[2], values[2], scratch, state)
+    sampled_extrema(amass, k_extremes[3], 1.0, h, offsets[3], values[3], scratch, state)
+    return k_extremes, offsets, values
 
 
 @njit
-def sampled_extremum(y, k, sign, h):
-    """(offset in s from sample k, value) of the maximum of sign * y near its largest sample
-    k: on the quartic through the five samples around k (k's neighbours at the ends of the
-    stroke), error O(h^4) in time and O(h^5) in value where a parabola's are O(h^2) and
-    O(h^3); sign * y[k] itself at an end. Newton steps from the parabola's vertex, within a
-    sample of k (where the samples put the maximum); the vertex where they fail."""
-    last = y.shape[0] - 1
-    if k == 0 or k == last:
-        return 0.0, sign * y[k]
-    before, at, after = sign * y[k - 1], sign * y[k], sign * y[k + 1]
-    curvature = before - 2.0 * at + after
-    if curvature >= 0.0:
-        return 0.0, at
-    vertex = 0.5 * (before - after) / curvature  # parabola through k-1, k, k+1
-    vertex_value = at - 0.25 * (before - after) * vertex
-    c = min(max(k, 2), last - 2)  # quartic P(s) = sum a_i s^i through samples c-2..c+2
-    f_mm, f_m, f_0, f_p, f_pp = (
-        sign * y[c - 2],
-        sign * y[c - 1],
-        sign * y[c],
-        sign * y[c + 1],
-        sign * y[c + 2],
-    )
-    a1 = (f_mm - 8.0 * f_m + 8.0 * f_p - f_pp) * (1.0 / 12.0)
-    a2 = (-f_mm + 16.0 * f_m - 30.0 * f_0 + 16.0 * f_p - f_pp) * (1.0 / 24.0)
-    a3 = (-f_mm + 2.0 * f_m - 2.0 * f_p + f_pp) * (1.0 / 12.0)
-    a4 = (f_mm - 4.0 * f_m + 6.0 * f_0 - 4.0 * f_p + f_pp) * (1.0 / 24.0)
-    s = k - c + vertex
+def sampled_extrema(y, k_largest, sign, h, offset, value, scratch, state):
+    """(offset in time from sample k, value) of the maximum of sign * y near its largest
+    sample k = `k_largest[j]`, for each stroke j (column j of y, step h[j]), into `offset`
+    and `value`: on the quartic through the five samples around k (k's neighbours at the
+    ends of the stroke), error O(h^4) in time and O(h^5) in value where a parabola's are
+    O(h^2) and O(h^3); sign * y[k] itself at an end. Newton steps from the parabola's
+    vertex, within a sample of k (where the samples put the maximum); the vertex where they
+    fail.
+
+    The quartics are set up stroke by stroke; then the Newton steps of all strokes advance
+    together, strokes in the inner loop (vectorized: selects only), where each stroke's own
+    loop would be a chain of dependent divisions. Each stroke stops where its own loop
+    would, so that it gives the same bits in any batch. `scratch` (9, strokes), finite, and
+    `state` (strokes,) int8 are work space, allocated by the caller once for several calls
+    (a single stroke, an env step, pays for every allocation)."""
+    last, m = y.shape[0] - 1, y.shape[1]
+    # Each stroke's quartic, Newton iterate and fallback: rows of w, indexed, since a view
+    # of each row would count a reference per row and call.
+    a1, a2, a3, a4, s, at_centre, centre_offset, vertex_offset, vertex_value = range(9)
+    w = scratch
+    state[:] = 0  # found in the set-up, or one of:
+    stepping, converged, at_vertex = 1, 2, 3  # Newton steps to take, taken, failed
+    left = 0  # strokes stepping
+    for j in range(m):
+        k = k_largest[j]
+        if k == 0 or k == last:
+            offset[j], value[j] = 0.0, sign * y[k, j]
+            continue
+        before, at, after = sign * y[k - 1, j], sign * y[k, j], sign * y[k + 1, j]
+        curvature = before - 2.0 * at + after
+        if curvature >= 0.0:
+            offset[j], value[j] = 0.0, at
+            continue
+        vertex = 0.5 * (before - after) / curvature  # parabola through k-1, k, k+1
+        w[vertex_offset, j], w[vertex_value, j] = (
+            vertex * h[j],
+            at - 0.25 * (before - after) * vertex,
+        )
+        c = min(max(k, 2), last - 2)  # quartic P(s) = sum a_i s^i through samples c-2..c+2
+        f_mm, f_m, f_0, f_p, f_pp = (
+            sign * y[c - 2, j],
+            sign * y[c - 1, j],
+            sign * y[c, j],
+            sign * y[c + 1, j],
+            sign * y[c + 2, j],
+        )
+        w[a1, j] = (f_mm - 8.0 * f_m + 8.0 * f_p - f_pp) * (1.0 / 12.0)
+        w[a2, j] = (-f_mm + 16.0 * f_m - 30.0 * f_0 + 16.0 * f_p - f_pp) * (1.0 / 24.0)
+        w[a3, j] = (-f_mm + 2.0 * f_m - 2.0 * f_p + f_pp) * (1.0 / 12.0)
+        w[a4, j] = (f_mm - 4.0 * f_m + 6.0 * f_0 - 4.0 * f_p + f_pp) * (1.0 / 24.0)
+        w[at_centre, j], w[centre_offset, j], w[s, j] = f_0, k - c, k - c + vertex
+        state[j], left = stepping, left + 1
     for _ in range(8):  # quadratic convergence from the vertex: about 3 steps
-        slope = a1 + s * (2.0 * a2 + s * (3.0 * a3 + s * 4.0 * a4))
-        bend = 2.0 * a2 + s * (6.0 * a3 + s * 12.0 * a4)
-        if not bend < 0.0:
-            return vertex * h, vertex_value
-        step = slope / bend
-        s -= step
-        if abs(step) < 1e-13:
+        if left == 0:
             break
-    if not abs(s - (k - c)) <= 1.0:
-        return vertex * h, vertex_value
-    return (s - (k - c)) * h, f_0 + s * (a1 + s * (a2 + s * (a3 + s * a4)))
+        left = 0
+        for j in range(m):
+            slope = w[a1, j] + w[s, j] * (
+                2.0 * w[a2, j] + w[s, j] * (3.0 * w[a3, j] + w[s, j] * 4.0 * w[a4, j])
+            )
+            bend = 2.0 * w[a2, j] + w[s, j] * (6.0 * w[a3, j] + w[s, j] * 12.0 * w[a4, j])
+            step = slope / bend
+            moves = state[j] == stepping and bend < 0.0
+            w[s, j] = w[s, j] - step if moves else w[s, j]
+            fails = state[j] == stepping and not bend < 0.0
+            done = moves and abs(step) < 1e-13
+            state[j] = at_vertex if fails else (converged if done else state[j])
+            left += 1 if state[j] == stepping else 0
+    for j in range(m):
+        if state[j] == 0:
+            continue
+        shift = w[s, j] - w[centre_offset, j]
+        if state[j] == at_vertex or not abs(shift) <= 1.0:
+            offset[j], value[j] = w[vertex_offset, j], w[vertex_value, j]
+        else:
+            offset[j] = shift * h[j]
+            value[j] = w[at_centre, j] + w[s, j] * (
+                w[a1, j] + w[s, j] * (w[a2, j] + w[s, j] * (w[a3, j] + w[s, j] * w[a4, j]))
+            )
