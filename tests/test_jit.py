@@ -130,7 +130,11 @@ from frog_env.physics.leg import LegParameters
 lp, v = LegParameters(*model._kernel_params[1]), np.zeros((steps + 1, n))
 outputs.body_point_samples(tanh_u, *strokes[:1], np.zeros(n), *strokes[1:], v, v, p, None, lp,
                            None, np.empty_like(v), np.empty_like(v))
-builds = [integrator._advance, outputs.body_point_samples]
+from frog_env.kernel import peaks
+thrust = np.sin(np.linspace(0.0, 3.0, steps + 1))[:, None] * np.ones(n)
+peaks.sampled_extrema(thrust, np.full(n, steps // 2), 1.0, np.full(n, 1e-3), np.empty(n),
+                      np.empty(n), np.zeros((9, n)), np.empty(n, np.int8))
+builds = [integrator._advance, outputs.body_point_samples, peaks.sampled_extrema]
 print(*(ir.count("fdiv <") for f in builds for ir in f.inspect_llvm().values()))
 """
 
@@ -140,7 +144,8 @@ def test_the_loop_over_strokes_compiles_to_vector_code(tmp_path):
     """`integrator._advance` compiled on its own (an empty cache) divides vectors of doubles:
     its loop over strokes is vectorized, with the strokes' parameters shared and with each
     stroke's own; so is the body point's velocity (`outputs.body_point_samples`, the shipped
-    reading's). The kernel's copy of it is not enough: a process that compiles the kernel
-    loads this build first, and every caller then runs it."""
+    reading's), and so are the force peaks' Newton steps (`peaks.sampled_extrema`). The
+    kernel's copy of it is not enough: a process that compiles the kernel loads this build
+    first, and every caller then runs it."""
     counts = _python_output(PACKED_DIVISIONS, NUMBA_CACHE_DIR=str(tmp_path)).split()
-    assert len(counts) == 3 and all(int(c) > 0 for c in counts)
+    assert len(counts) == 4 and all(int(c) > 0 for c in counts)
