@@ -3,7 +3,7 @@
 Under passive waiting (`frog_env.compile.jit.THREADING_ENVIRONMENT`) the threads sleep
 between parallel regions, and each region wakes them. Timed per call, with a little Python
 work between calls (an env step's own), interleaved rounds, medians:
-1. an empty parallel region (numba `prange` over two iterations);
+1. an empty parallel region (numba `prange`, one iteration a thread);
 2. the kernel's threaded build on 2 strokes, against its serial build on the same strokes:
    the difference is the threaded call's fixed cost, a wake-up per parallel region;
 3. the threaded build on 1024 strokes (the vector env's batch), against the serial build.

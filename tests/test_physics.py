@@ -135,6 +135,42 @@ def test_sampled_extrema_are_exact_for_quartics(sign):
     assert (alone_offset[0], alone_value[0]) == (offset[1], value[1])
 
 
+def test_sampled_extrema_of_a_batch_are_each_strokes_alone():
+    """Heavy-tailed noise at scales from 1e-3 to 1e3, a flat column, a NaN and the largest
+    sample at either end: the strokes leave the Newton steps converged, at the vertex's
+    fallback or in the set-up, and in a batch each gets the bits it gets alone, as the
+    vector env's equality needs."""
+    rng = np.random.default_rng(12)
+    samples, m = 21, 64
+    y = rng.standard_cauchy((samples, m)) * 10.0 ** rng.uniform(-3, 3, m)
+    y[:, 1] = 1.0  # flat: curvature 0
+    y[5, 2] = np.nan
+    k = np.argmax(np.nan_to_num(y, nan=-np.inf), axis=0)
+    k[3], k[4] = 0, samples - 1
+    h = rng.uniform(1e-3, 2e-3, m)
+    offset, value, state = np.empty(m), np.empty(m), np.empty(m, np.int8)
+    sampled_extrema(y, k, 1.0, h, offset, value, np.zeros((9, m)), state)
+    assert set(state.tolist()) == {0, 2, 3}  # set up, converged, the vertex's fallback
+    for j in range(m):
+        one_offset, one_value = np.empty(1), np.empty(1)
+        sampled_extrema(
+            y[:, j : j + 1].copy(),
+            k[j : j + 1],
+            1.0,
+            h[j : j + 1],
+            one_offset,
+            one_value,
+            np.zeros((9, 1)),
+            np.empty(1, np.int8),
+        )
+        assert (one_offset.tobytes(), one_value.tobytes()) == (
+            offset[j : j + 1].tobytes(),
+            value[j : j + 1].tobytes(),
+        )
+    assert value[1] == 1.0 and offset[1] == 0.0  # flat: the largest sample itself
+    assert value[3] == y[0, 3] and value[4] == y[-1, 4]  # at an end: the sample
+
+
 def test_thrust_components_add_up_exactly(model):
     rng = np.random.default_rng(0)
     res = model.simulate(

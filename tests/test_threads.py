@@ -47,7 +47,7 @@ def test_results_are_bit_identical_across_thread_counts_and_scheduling(model, ow
 
 def test_the_parallel_kernel_opens_one_parallel_region_per_call(model):
     """numba makes a parallel region of every array expression in a parallel function, and
-    each region wakes the threads (about 60 us under passive waiting, docs/numerics.md §9):
+    each region wakes the threads (45-100 us under passive waiting, docs/numerics.md §9):
     the kernel's parallel build must hold its loop over chunks alone. Compiled afresh here,
     since a build loaded from numba's cache carries no diagnostics."""
     from frog_env.kernel import integrator

@@ -26,7 +26,7 @@ LLVM_OPTIONS = ("-vectorize-memory-check-threshold=1024",)
 # numba's OpenMP threading layer (the default where libgomp loads) spins its idle threads
 # at each barrier: where another process holds one of the cores, every batched call waits
 # for the thread it preempted, 10-15x slower on 2 cores. Passive waiting costs a wake-up per
-# parallel region, 40-100 us on the 2-core virtual machine, so the kernel's parallel build
+# parallel region, 45-100 us on the 2-core virtual machine, so the kernel's parallel build
 # opens one region per call (docs/numerics.md §9). Read by libgomp when numba launches its
 # threads; a value the user set is kept.
 THREADING_ENVIRONMENT = {"OMP_WAIT_POLICY": "PASSIVE"}

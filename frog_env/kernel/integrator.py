@@ -303,7 +303,7 @@ def _integrate_chunk(
 
 # Called, not written inline, by `_integrate_strokes`: in its parallel build numba would
 # turn each array expression into a parallel region of its own, and under passive waiting
-# every region costs a wake-up of the threads, about 60 us (docs/numerics.md §9).
+# every region costs a wake-up of the threads, 45-100 us (docs/numerics.md §9).
 @njit
 def _half_step_tanh_u(steps):
     """tanh(u) on the half-step grid: u is a function of the fraction of the stroke alone,

@@ -4,8 +4,8 @@ The integrator samples each stroke at its RK4 steps; the peak velocity and the f
 lie between samples in general. The velocity's maximum is bracketed on the cubic Hermite
 interpolant of (v, dv/dt) and refined on the quintic Hermite through three samples (error
 O(h^6), as accurate as the trajectory); the force extrema, whose derivatives are not
-sampled, on the quartic through five samples. Every function here works on the columns of
-(samples, strokes) arrays, or on one stroke's samples.
+sampled, on the quartic through five samples. The functions here work on the columns of
+(samples, strokes) arrays, one column a stroke.
 """
 
 import numpy as np
@@ -53,12 +53,11 @@ def sampled_peaks(velocity, acceleration, h, peak_v, peak_t, peak_k):
 
 @njit
 def quintic_peak(velocity, acceleration, j, k, t_estimate, h):
-    """(value, time) of stroke j's maximum (column j of (samples, strokes) arrays;
-    indexed, since a view of the column would count a reference) between samples k-1 and k
-    on the quintic Hermite
-    interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the stroke's end),
-    starting from the cubic's `t_estimate`: error O(h^6) where the cubic's is O(h^4), which
-    would otherwise set the step count needed for the 1e-5 accuracy target.
+    """(value, time) of stroke j's maximum (column j of (samples, strokes) arrays, indexed:
+    a view of the column would count a reference) between samples k-1 and k on the quintic
+    Hermite interpolant of (v, dv/dt) through samples k-1, k, k+1 (k-2, k-1, k at the
+    stroke's end), starting from the cubic's `t_estimate`: error O(h^6) where the cubic's
+    is O(h^4), which would otherwise set the step count needed for the 1e-5 accuracy target.
 
     P(s) = sum c_i s^i on s = t/h - centre matches v and h dv/dt at s = -1, 0, 1. Its slope
     is h dv/dt at the samples, so it falls through zero between k-1 and k; Newton steps on
@@ -150,9 +149,10 @@ def sampled_extrema(y, k_largest, sign, h, offset, value, scratch, state):
     The quartics are set up stroke by stroke; then the Newton steps of all strokes advance
     together, strokes in the inner loop (vectorized: selects only), where each stroke's own
     loop would be a chain of dependent divisions. Each stroke stops where its own loop
-    would, so that it gives the same bits in any batch. `scratch` (9, strokes), finite, and
-    `state` (strokes,) int8 are work space, allocated by the caller once for several calls
-    (a single stroke, an env step, pays for every allocation)."""
+    would, so that it gives the same bits in any batch. `scratch` (9, strokes; zeros at
+    first, so that no stroke's discarded steps run on denormal garbage) and `state`
+    (strokes,) int8 are work space, allocated by the caller once for several calls (a
+    single stroke, an env step, pays for every allocation)."""
     last, m = y.shape[0] - 1, y.shape[1]
     # Each stroke's quartic, Newton iterate and fallback: rows of w, indexed, since a view
     # of each row would count a reference per row and call.
