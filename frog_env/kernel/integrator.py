@@ -419,38 +419,13 @@ def integrate_strokes(
     and `LegParameters` as plain tuples. Strokes with parameters of their own come with
     `table` (len(STROKE_FIELDS), n) and `leg_table` (len(LegParameters), n), C-contiguous
     float64, both or neither; the readings of `p_values` hold for every stroke."""
+    arguments = (trans, rot, phi, v0, p_values, lp_values, table, leg_table, steps)
     if trans.shape[0] < PARALLEL_MIN_STROKES:
         serial = _serial_entry if table is None else integrate_serial  # built ahead: shared
-        return serial(
-            trans,
-            rot,
-            phi,
-            v0,
-            p_values,
-            lp_values,
-            table,
-            leg_table,
-            steps,
-            keep_series,
-            with_work,
-            1,
-        )
+        return serial(*arguments, keep_series, with_work, 1)
     threads = thread_count()
     try:
-        return _integrate_parallel(
-            trans,
-            rot,
-            phi,
-            v0,
-            p_values,
-            lp_values,
-            table,
-            leg_table,
-            steps,
-            keep_series,
-            with_work,
-            threads,
-        )
+        return _integrate_parallel(*arguments, keep_series, with_work, threads)
     except SystemError as exc:  # the result is discarded
         if not out_of_memory(exc):
             raise
