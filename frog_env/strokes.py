@@ -250,6 +250,7 @@ def kernel_parameters(values: Mapping, readings: Readings) -> Parameters:
         duration=values["stroke.duration"],
         lateral_ratio=values["stroke.lateral_ratio"],
         drag_feet=2.0 if readings.eq1_feet == "per_foot" else 1.0,
+        rotational_added_mass=2.0 if readings.rotational_added_mass == "strip" else 1.0,
         body_reference=readings.velocity_reference == "body",
         absolute_work=readings.work == "absolute",
     )

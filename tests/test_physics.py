@@ -239,7 +239,7 @@ def test_sign_conventions():
     assert trans == 0 and rot > 0
     # Added mass: the dv_n/dt term is translational, the omega terms rotational.
     i0, i1, _ = hydrodynamics.foot_width_moments(a, b, c)
-    m11, m22, m61 = hydrodynamics.added_mass_coefficients(1.0, i0, i1, 1000.0)
+    m11, m22, m61 = hydrodynamics.added_mass_coefficients(1.0, i0, i1, 1000.0, 1.0)
     assert hydrodynamics.added_mass_thrust_translational(0.0, m11) == 0
     assert hydrodynamics.added_mass_thrust_rotational(0.0, 0.0, 0.0, m22, m61) == 0
     assert hydrodynamics.added_mass_thrust_translational(5.0, m11) > 0

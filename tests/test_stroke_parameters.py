@@ -23,7 +23,14 @@ OFFSETS = {
 SCALE = (0.8, 1.25)
 READINGS = [
     {},
-    {"readings": {"widths": "full", "eq1_feet": "both_feet", "work": "net"}},
+    {
+        "readings": {
+            "widths": "full",
+            "eq1_feet": "both_feet",
+            "rotational_added_mass": "strip",
+            "work": "net",
+        }
+    },
     {"readings": {"velocity_reference": "body"}, "leg": {"segment_inertia": "paper"}},
 ]
 

@@ -23,6 +23,7 @@ SWITCHES = {
     "work net": {"readings": {"work": "net"}},
     "widths full": {"readings": {"widths": "full"}},
     "eq1_feet both_feet": {"readings": {"eq1_feet": "both_feet"}},
+    "rotational_added_mass strip": {"readings": {"rotational_added_mass": "strip"}},
     "segment_inertia paper": {"leg": {"segment_inertia": "paper"}},
     "velocity_reference body": {"readings": {"velocity_reference": "body"}},
 }

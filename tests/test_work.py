@@ -102,6 +102,7 @@ def test_massless_legs_pass_on_the_power_of_the_feet(model):
         cfg.foot.length,
         cfg.fluid.density,
         cfg.foot.drag_coefficient,
+        1.0,
     )
     ankle_normal_velocity = -vx * np.sin(theta) + vy * np.cos(theta)
     water_power = 2.0 * (n_foot * ankle_normal_velocity + q_foot * omega)
@@ -217,8 +218,11 @@ def test_efficiency_is_finite_and_below_one_over_the_whole_box(model):
     assert model.simulate(0.0, 0.0).efficiency == 0.0
 
 
-def test_foot_load_is_the_thrust_seen_along_the_foot(model):
-    """The aft component N sin(theta) of the foot's normal load is its Eq. 1 + Eq. 2 thrust."""
+@pytest.mark.parametrize("m61_scale", [1.0, 2.0])
+def test_foot_load_is_the_thrust_seen_along_the_foot(model, m61_scale):
+    """The aft component N sin(theta) of the foot's normal load is its Eq. 1 + Eq. 2 thrust,
+    with m61 as printed (1) or by strip theory (2: each strip's 2-D added mass rho pi w^2
+    times its normal acceleration sin(theta) dv_n/dt + r domega/dt, integrated by quad)."""
     cfg = model.config
     a, b, c, rho, cd = (
         cfg.foot.base_half_width,
@@ -236,15 +240,18 @@ def test_foot_load_is_the_thrust_seen_along_the_foot(model):
         rng.uniform(0.2, 3.0, 50),
     )
     n_foot, _ = hydrodynamics.foot_normal_load(
-        v_n, omega, dv_n, domega, np.sin(theta), a, b, c, rho, cd
+        v_n, omega, dv_n, domega, np.sin(theta), a, b, c, rho, cd, m61_scale
     )
     drag = sum(hydrodynamics.blade_element_drag(v_n, omega, np.sin(theta), a, b, c, rho, cd))
     # Eq. 2 of one foot: dv_n/dt m11 + domega/dt m61, I0 and I1 of the trapezoid by quadrature.
     i0 = quad(lambda r: (a + (b - a) * r / c) ** 2, 0, c)[0]
     i1 = quad(lambda r: r * (a + (b - a) * r / c) ** 2, 0, c)[0]
-    amass = (
-        rho * np.pi * np.sin(theta) ** 2 * i0 * dv_n + rho * np.pi / 2 * np.sin(theta) * i1 * domega
+    m61 = (
+        rho * np.pi / 2 * np.sin(theta) * i1
+        if m61_scale == 1.0
+        else rho * np.pi * np.sin(theta) * i1
     )
+    amass = rho * np.pi * np.sin(theta) ** 2 * i0 * dv_n + m61 * domega
     np.testing.assert_allclose(n_foot * np.sin(theta), drag + amass, rtol=1e-10)
 
 

@@ -156,6 +156,11 @@ class Readings(Section):
     widths: str = _choice(
         ("half", "full"), "foot.*_half_width enter Eq. 1-2 as half or as full widths"
     )
+    rotational_added_mass: str = _choice(
+        ("paper", "strip"),
+        "Eq. 2's m61 as printed, rho (pi/2) sin I1, or by strip theory, rho pi sin I1 "
+        "(docs/model.md §3.2)",
+    )
     work: str = _choice(
         ("absolute", "net"),
         "COM work, joint work and efficiency (docs/model.md §5.5): absolute = distance x mean "

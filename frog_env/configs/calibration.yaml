@@ -94,11 +94,17 @@ free_foot_drag_parameters:
 # decisions with its own switches over them, whatever the configuration fitted holds.
 readings:
   decisions:
-    readings: {velocity_reference: com, eq1_feet: per_foot, widths: half, work: absolute}
+    readings:
+      velocity_reference: com
+      eq1_feet: per_foot
+      widths: half
+      rotational_added_mass: paper
+      work: absolute
     leg: {segment_inertia: textbook}
   body_velocity: {readings: {velocity_reference: body}}
   lateral: {}
   both_feet_full_widths: {readings: {eq1_feet: both_feet, widths: full}}
+  strip_added_mass: {readings: {rotational_added_mass: strip}}
   work_net: {readings: {work: net}}
   paper_inertia: {leg: {segment_inertia: paper}}
   free_foot_drag: {}

@@ -60,6 +60,7 @@ readings:
   velocity_reference: body  # com: the forward model's whole-frog COM | body: a point on the body
   eq1_feet: per_foot        # per_foot: Eq. 1 is one foot's, doubled | both_feet: not doubled
   widths: half              # half: Eq. 1-2 take the half-widths | full: they take 2x (full widths)
+  rotational_added_mass: paper  # paper: Eq. 2's m61 as printed | strip: 2x, by strip theory
   work: absolute            # absolute: |net force| and |joint power| (docs/model.md §5.5) | net: signed
 
 numerics:

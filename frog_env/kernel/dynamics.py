@@ -31,6 +31,7 @@ class Parameters(NamedTuple):
     duration: float
     lateral_ratio: float
     drag_feet: float  # feet counted by Eq. 1's factor: 2 (per foot, docs/model.md §3.4) or 1
+    rotational_added_mass: float  # Eq. 2's m61 over its printed value: 1, or 2 (strip, §3.2)
     body_reference: bool  # report the velocity of a point on the body, not of the COM (§4.5)
     absolute_work: bool  # readings.work: absolute (True) or net (§5.5)
 
@@ -61,6 +62,7 @@ def stroke_parameters(p, table, j):
         table[9, j],
         table[10, j],
         p.drag_feet,
+        p.rotational_added_mass,
         p.body_reference,
         p.absolute_work,
     )
@@ -129,7 +131,9 @@ def foot_state(tanh_u, tanh_phi, trans, rot, p):
     )
     sin_theta = cos(0.5 * np.pi - theta)
     i0, i1, _ = hydrodynamics.foot_width_moments(p.base_half_width, p.tip_half_width, p.foot_length)
-    m11, m22, m61 = hydrodynamics.added_mass_coefficients(sin_theta, i0, i1, p.density)
+    m11, m22, m61 = hydrodynamics.added_mass_coefficients(
+        sin_theta, i0, i1, p.density, p.rotational_added_mass
+    )
     v_l = kinematics.lateral_velocity(v_t, p.lateral_ratio)
     rotational = hydrodynamics.added_mass_thrust_rotational(v_l, omega, domega, m22, m61)
     return FootState(v_t, dv_t, theta, omega, domega, sin_theta, m11, rotational)

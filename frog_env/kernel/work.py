@@ -37,6 +37,7 @@ def joint_moments_at(k, h, v, a, trans, rot, tanh_phi, tanh_u, p, lp):
         p.foot_length,
         p.density,
         one_foot_drag_coefficient(p),
+        p.rotational_added_mass,
     )
     # Normal velocity and acceleration of each segment's proximal end (hip, knee),
     # absolute: the body's motion along x plus the leg's own.

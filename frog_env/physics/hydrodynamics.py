@@ -66,14 +66,15 @@ def foot_width_moments(a, b, c):
     return i0, i1, i2
 
 
-def added_mass_coefficients(sin_theta, i0, i1, rho):
+def added_mass_coefficients(sin_theta, i0, i1, rho, rotational_scale):
     """Added-mass tensor entries (m11, m22, m61) of one foot (Eq. 2, §3.2):
-    m11 = rho pi sin^2 I0, m22 = rho pi cos^2 I0, m61 = rho (pi/2) sin I1."""
+    m11 = rho pi sin^2 I0, m22 = rho pi cos^2 I0, m61 = s rho (pi/2) sin I1, with s =
+    `rotational_scale`: 1 as printed, 2 by strip theory (`readings.rotational_added_mass`)."""
     sin2 = sin_theta * sin_theta
     return (
         rho * np.pi * sin2 * i0,
         rho * np.pi * (1.0 - sin2) * i0,
-        rho * 0.5 * np.pi * sin_theta * i1,
+        rotational_scale * rho * 0.5 * np.pi * sin_theta * i1,
     )
 
 
@@ -88,7 +89,9 @@ def added_mass_thrust_rotational(v_l, omega, domega, m22, m61):
     return 2.0 * (v_l * omega * m22 + domega * m61)
 
 
-def foot_normal_load(v_n, omega, dv_n, domega, sin_theta, a, b, c, rho, drag_coefficient):
+def foot_normal_load(
+    v_n, omega, dv_n, domega, sin_theta, a, b, c, rho, drag_coefficient, rotational_scale
+):
     """Resultant (N, Q) of ONE foot's blade-element loads normal to the foot (§5.3).
 
     N = rho C_D int w q|q| dr + (m11 dv_n/dt + m61 domega/dt) / sin(theta) and Q = the same
@@ -101,8 +104,8 @@ def foot_normal_load(v_n, omega, dv_n, domega, sin_theta, a, b, c, rho, drag_coe
     """
     j0, j1, j2 = abs_q_moments(v_n, omega, a, b, c)
     i0, i1, i2 = foot_width_moments(a, b, c)
-    force_m11, _, force_m61 = added_mass_coefficients(1.0, i0, i1, rho)
-    moment_m11, _, moment_m61 = added_mass_coefficients(1.0, i1, i2, rho)
+    force_m11, _, force_m61 = added_mass_coefficients(1.0, i0, i1, rho, rotational_scale)
+    moment_m11, _, moment_m61 = added_mass_coefficients(1.0, i1, i2, rho, rotational_scale)
     drag = rho * drag_coefficient
     force = drag * (v_n * j0 + omega * j1) + force_m11 * sin_theta * dv_n + force_m61 * domega
     moment = drag * (v_n * j1 + omega * j2) + moment_m11 * sin_theta * dv_n + moment_m61 * domega

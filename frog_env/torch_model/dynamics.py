@@ -43,7 +43,7 @@ def prescribed_foot(t, stroke, p) -> FootState:
     """The foot's motion (§2.3-2.5) and the added-mass terms that follow from it alone (Eq. 2)."""
     motion = foot_motion(t, p["stroke.duration"], *stroke)
     m11, m22, m61 = added_mass_tensor(
-        motion.theta, p["eq.a"], p["eq.b"], p["foot.length"], p["fluid.density"]
+        motion.theta, p["eq.a"], p["eq.b"], p["foot.length"], p["fluid.density"], p["eq.m61"]
     )
     v_l = p["stroke.lateral_ratio"] * motion.v_t  # §2.5 decision: v_l = lambda v_t
     amass_rot = 2.0 * (v_l * motion.omega * m22 + motion.domega * m61)  # Eq. 2, omega terms

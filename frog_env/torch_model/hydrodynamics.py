@@ -63,13 +63,14 @@ def drag_thrust_one_foot(v_n, omega, sin_theta, a, b, c, rho, drag_coefficient):
     return scale * v_n * j0, scale * omega * j1
 
 
-def added_mass_tensor(theta, a, b, c, rho):
-    """(m11, m22, m61) of one foot (Eq. 2): rho pi sin^2 I0, rho pi cos^2 I0, rho pi/2 sin I1."""
+def added_mass_tensor(theta, a, b, c, rho, rotational_scale):
+    """(m11, m22, m61) of one foot (Eq. 2): rho pi sin^2 I0, rho pi cos^2 I0 and
+    `rotational_scale` x rho pi/2 sin I1 (1 as printed, 2 by strip theory)."""
     i0, i1, _ = foot_area_moments(a, b, c)
     return (
         rho * math.pi * torch.sin(theta) ** 2 * i0,
         rho * math.pi * torch.cos(theta) ** 2 * i0,
-        rho * 0.5 * math.pi * torch.sin(theta) * i1,
+        rotational_scale * rho * 0.5 * math.pi * torch.sin(theta) * i1,
     )
 
 
@@ -91,14 +92,16 @@ def segment_normal_load(u_base, du_base, omega, alpha, length, rho, drag_coeffic
     return force, moment
 
 
-def foot_normal_load(v_n, dv_n, sin_theta, omega, domega, a, b, c, rho, drag_coefficient):
+def foot_normal_load(
+    v_n, dv_n, sin_theta, omega, domega, a, b, c, rho, drag_coefficient, rotational_scale
+):
     """(N, Q) of one foot's blade-element drag and added-mass loads normal to the foot, and
     their moment about the ankle (§5.3 external moment: the force at its centre of pressure
     Q / N). N sin(theta_f) is the foot's thrust of Eq. 1 and Eq. 2's m11 and m61 terms."""
     slope = (b - a) / c
     i0, i1, i2 = foot_area_moments(a, b, c)
     translational = rho * math.pi * sin_theta * dv_n  # m11 dv_n / sin(theta) / I0
-    rotational = rho * 0.5 * math.pi * domega  # m61 domega / sin(theta) / I1
+    rotational = rotational_scale * rho * 0.5 * math.pi * domega  # m61 domega / sin / I1
     drag = rho * drag_coefficient
     j0, j1 = linear_width_moments(v_n, omega, a, slope, c, (0, 1), 2)
     force = drag * j0 + translational * i0 + rotational * i1

@@ -184,6 +184,7 @@ def joint_powers(t, foot: FootState, v, acceleration, trans, p, paper_inertia) -
         p["foot.length"],
         rho,
         p["foot.drag_coefficient"] * p["eq.drag_feet"] / 2.0,
+        p["eq.m61"],
     )
     cd, r1, r2 = p["leg.segment_drag_coefficient"], p["leg.thigh_radius"], p["leg.shank_radius"]
     n_thigh, q_thigh = segment_normal_load(

@@ -75,8 +75,8 @@ class TorchFrogModel:
 
     `params` maps each key of PARAMETERS to a 0-d tensor (device, dtype of the model); mark
     any of them requires_grad to differentiate the results with respect to it. Every
-    reading of the config is honoured: `readings.widths`, `eq1_feet`, `work`,
-    `velocity_reference` and `leg.segment_inertia`.
+    reading of the config is honoured: `readings.widths`, `eq1_feet`, `rotational_added_mass`,
+    `work`, `velocity_reference` and `leg.segment_inertia`.
     """
 
     def __init__(self, config: Config, device="cpu", dtype=torch.float64):
@@ -102,12 +102,13 @@ class TorchFrogModel:
 
     def equation_params(self, per_stroke: Mapping[str, torch.Tensor] | None = None) -> dict:
         """`params`, with `per_stroke` values over them, plus what the readings make of
-        them: the foot widths Eq. 1-2 take (eq.a, eq.b) and the feet Eq. 1 is multiplied
-        by (eq.drag_feet)."""
+        them: the foot widths Eq. 1-2 take (eq.a, eq.b), the feet Eq. 1 is multiplied by
+        (eq.drag_feet) and Eq. 2's m61 over its printed value (eq.m61)."""
         p = {**self.params, **(per_stroke or {})}
         width = 2.0 if self.config.readings.widths == "full" else 1.0  # widths Eq. 1-2 take
         p["eq.a"], p["eq.b"] = width * p["foot.base_half_width"], width * p["foot.tip_half_width"]
         p["eq.drag_feet"] = 2.0 if self.config.readings.eq1_feet == "per_foot" else 1.0
+        p["eq.m61"] = 2.0 if self.config.readings.rotational_added_mass == "strip" else 1.0
         return p
 
     def _tensor(self, name, x):
