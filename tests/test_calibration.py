@@ -21,6 +21,7 @@ from frog_env.research import (
     validation,
 )
 from frog_env.research.calibration_spec import OBJECTIVES, read_spec
+from frog_env.research.published import published_rows
 
 PAPER = calibration.paper_targets()
 
@@ -281,6 +282,33 @@ def test_shipped_config_is_the_recorded_cross_validation_winner(model):
         section, name = key.split(".")
         assert getattr(getattr(model.config, section), name) == pytest.approx(value, rel=1e-4)
     json.dumps(record)
+
+
+def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
+    """A held row stays within its tolerance (an excess counts a hundred-fold), and rows
+    that cannot be brought in with the held ones are then fitted together: a minimax over
+    both rows' numbers is at least each row's own, whose numbers it includes."""
+    spec = read_spec()
+    bounds = calibration_limits.row_bounds(
+        model,
+        spec,
+        ["V4", "V12"],
+        ["V1", "V2", "V3", "T2", "T5", "T3", "T6", "V5", "V8", "V9"],
+        readings=["body_velocity"],
+        starts=1,
+        samples=64,
+    )
+    for row in ("V4", "V12"):
+        held = bounds[row]["with_the_reproduced_rows"]
+        assert held["reading"] == "body_velocity" and held["kept_worst"] <= 1.03
+        assert bounds[row]["error"] <= held["error"] + 1e-9
+    apart = [r for r in ("V4", "V12") if bounds[r]["with_the_reproduced_rows"]["error"] > 1]
+    assert apart == ["V4", "V12"]
+    together = bounds["_together"]
+    assert together["error"] >= max(bounds[r]["error"] for r in apart) - 1e-6
+    assert set(together["readings"]["body_velocity"]["numbers"]) == {
+        n.observable for r in published_rows() if r.id in apart for n in r.numbers
+    }
 
 
 def test_deceleration_floor_of_pure_translation(model):

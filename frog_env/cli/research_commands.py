@@ -25,7 +25,7 @@ def cmd_calibrate(args) -> None:
     spec = read_spec(args.spec)
     model = load_model(args.config)
     if args.row_bounds:
-        from ..research import calibration_limits, validation
+        from ..research import calibration_limits, calibration_report, validation
 
         rows = validation.table(model)["rows"]
         off = [r["id"] for r in rows if r["verdict"] == "off"]
@@ -35,11 +35,12 @@ def cmd_calibrate(args) -> None:
         io.write_json(args.out, bounds)
         for row, b in bounds.items():
             if not row.startswith("_"):
-                held = b["with_the_reproduced_rows"]["error"]
+                held = b["with_the_reproduced_rows"]
                 print(
                     f"{row}: alone {b['error']:.3f} ({b['closest_reading']}); with the "
-                    f"reproduced rows kept {held:.3f}"
+                    f"reproduced rows kept {held['error']:.3f} ({held['reading']})"
                 )
+        print(calibration_report.most_rows_at_once(bounds, len(off) + len(kept)))
         print(f"wrote {args.out}")
         return
     if args.cross_validate:

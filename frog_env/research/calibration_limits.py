@@ -164,30 +164,47 @@ def row_bounds(
     samples: int = 1024,
 ) -> dict[str, Any]:
     """The closest each row of `rows` can come to the paper over the bound's box (the
-    calibration box and `bound_parameters`), in tolerance units, by minimax: alone, under
-    each reading; and under the shipped reading with every row of `kept_rows` (those the
-    shipped fit reproduces) held within its tolerance (docs/calibration.md)."""
+    calibration box and `bound_parameters`), in tolerance units, by minimax, under each
+    reading: alone, and with every row of `kept_rows` (those the shipped fit reproduces)
+    held within its tolerance. The rows no reading brings in with the kept ones are then
+    fitted together, alone, under each reading (`_together`): above 1, no setting holds
+    them at once (docs/calibration.md)."""
     readings = list(readings or spec.readings)
     by_row = {r.id: r for r in published_rows()}
     kept = [n for r in kept_rows for n in by_row[r].numbers]
-    bar = progress.bar(total=len(rows) * (len(readings) + 1), desc="row bounds")
+    bar = progress.bar(total=2 * len(rows) * len(readings), desc="row bounds")
+
+    def per_reading(numbers, held):
+        fits = {}
+        for reading in readings:
+            label = "+".join(sorted({n.row for n in numbers}))
+            fits[reading] = _bound_fit(model, spec, reading, numbers, held, starts, samples, label)
+            bar.update()
+        best = min(fits, key=lambda r: fits[r]["error"])
+        return fits, best
+
     out = {}
     for row_id in rows:
         numbers = list(by_row[row_id].numbers)
-        alone = {}
-        for reading in readings:
-            alone[reading] = _bound_fit(model, spec, reading, numbers, [], starts, samples, row_id)
-            bar.update()
-        best = min(alone, key=lambda r: alone[r]["error"])
-        shipped = spec.shipped.reading
-        held = _bound_fit(model, spec, shipped, numbers, kept, starts, samples, row_id)
+        alone, best = per_reading(numbers, [])
+        held, best_held = per_reading(numbers, kept)
         out[row_id] = {
             "readings": alone,
             "closest_reading": best,
             "error": alone[best]["error"],
-            "with_the_reproduced_rows": held | {"reading": shipped},
+            "with_the_reproduced_rows": held[best_held] | {"reading": best_held},
+            "with_the_reproduced_rows_by_reading": {r: f["error"] for r, f in held.items()},
         }
-        bar.update()
+    apart = [r for r in rows if out[r]["with_the_reproduced_rows"]["error"] > 1.0]
+    if len(apart) > 1:
+        bar.total += len(readings)
+        together, best = per_reading([n for r in apart for n in by_row[r].numbers], [])
+        out["_together"] = {
+            "rows": apart,
+            "readings": together,
+            "closest_reading": best,
+            "error": together[best]["error"],
+        }
     bar.close()
     return out
 

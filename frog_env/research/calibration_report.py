@@ -180,26 +180,50 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
     lines += [
         "Each row fitted by minimax over the bound's box (the calibration box with body mass, "
         "the foot and body drag coefficients and the body's added-mass coefficient free): "
-        "alone, under each reading (its smallest error and where), and under the shipped "
-        "reading with every row the configuration reproduces held within its tolerance. "
+        "alone and with every row the configuration reproduces held within its tolerance, "
+        "under each reading (the smallest error and where). "
         "Errors in tolerance units: at most 1 reproduces the row. Why no setting gets "
         "nearer: docs/calibration.md.",
         "",
         "| row | error here | alone: smallest error, under | with the reproduced rows held: "
-        "error | the model there |",
+        "smallest error, under | the model there |",
         "| --- | --- | --- | --- | --- |",
     ]
     for row in off:
         b = bounds.get(row["id"])
         if b is None:
-            lines.append(f"| {row['id']} | {row['error']:.2f} | not recorded | | |")
+            lines.append(f"| {row['id']} | {row['error']:.2f} | not recorded | | | |")
             continue
         held = b["with_the_reproduced_rows"]
         lines.append(
             f"| {row['id']} | {row['error']:.2f} | {b['error']:.2f}, {b['closest_reading']} "
-            f"| {held['error']:.2f} | {_values(held['numbers'])} |"
+            f"| {held['error']:.2f}, {held['reading']} | {_values(held['numbers'])} |"
         )
-    return lines
+    comparable = sum(r["verdict"] != "not reproducible" for r in rows)
+    return lines + ["", most_rows_at_once(bounds, comparable)]
+
+
+def most_rows_at_once(bounds: dict, comparable: int) -> str:
+    """What the row bounds prove about how many rows any one setting reproduces: a row
+    that no reading brings in with the reproduced ones costs one of them, and rows that
+    no reading holds together cost one of themselves."""
+    apart = [r for r, b in bounds.items() if not r.startswith("_")]
+    apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["error"] > 1.0]
+    if not apart:
+        return "Every row still off can be brought within tolerance with the reproduced ones."
+    together = bounds.get("_together")
+    if together is not None and together["error"] > 1.0:
+        return (
+            f"No reading brings {' or '.join(apart)} within tolerance with the reproduced "
+            f"rows, and none holds {' and '.join(apart)} together (smallest joint error "
+            f"{together['error']:.2f}, {together['closest_reading']}): over the box, at "
+            f"most {comparable - 2} of the {comparable} comparable rows hold at once."
+        )
+    return (
+        f"No reading brings {' or '.join(apart)} within tolerance with the reproduced rows: "
+        f"over the box, at most {comparable - 1} of the {comparable} comparable rows hold "
+        "at once."
+    )
 
 
 def kinematics_markdown(k: dict) -> list[str]:
