@@ -62,16 +62,21 @@ def busy_cores(count: int):
             process.wait()
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=20000)
-    parser.add_argument("--num-envs", type=int, default=1024)
+def run_with_busy_cores(parser: argparse.ArgumentParser, measure) -> None:
+    """Adds `--busy N` to `parser`, then runs `measure(args)` with N other cores kept busy."""
     parser.add_argument("--busy", type=int, default=0, help="cores kept busy meanwhile")
     args = parser.parse_args()
     if args.busy < 0:
         parser.error(f"--busy must be >= 0 (got {args.busy})")
     with busy_cores(args.busy):
         measure(args)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--num-envs", type=int, default=1024)
+    run_with_busy_cores(parser, measure)
 
 
 def measure(args):

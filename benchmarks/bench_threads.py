@@ -16,7 +16,7 @@ import statistics
 import time
 
 import numpy as np
-from bench_env import busy_cores
+from bench_env import run_with_busy_cores
 
 import frog_env
 from frog_env.compile.jit import njit, prange, thread_count
@@ -49,13 +49,8 @@ def seconds_per_call(call, calls):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--busy", type=int, default=0, help="cores kept busy meanwhile")
     parser.add_argument("--rounds", type=int, default=7)
-    args = parser.parse_args()
-    if args.busy < 0:
-        parser.error(f"--busy must be >= 0 (got {args.busy})")
-    with busy_cores(args.busy):
-        measure(args)
+    run_with_busy_cores(parser, measure)
 
 
 def measure(args):
