@@ -168,7 +168,9 @@ def row_bounds(
     reading: alone, and with every row of `kept_rows` (those the shipped fit reproduces)
     held within its tolerance. The rows no reading brings in with the kept ones are then
     fitted together, alone, under each reading (`_together`): above 1, no setting holds
-    them at once (docs/calibration.md)."""
+    them at once. The others are added to the held rows one at a time under the shipped
+    reading, each time the one that comes closest, until none comes within its tolerance
+    (`_most_found`: a setting that holds that many rows at once; docs/calibration.md)."""
     readings = list(readings or spec.readings)
     by_row = {r.id: r for r in published_rows()}
     kept = [n for r in kept_rows for n in by_row[r].numbers]
@@ -183,11 +185,12 @@ def row_bounds(
         best = min(fits, key=lambda r: fits[r]["error"])
         return fits, best
 
-    out = {}
+    out, held_fits = {}, {}
     for row_id in rows:
         numbers = list(by_row[row_id].numbers)
         alone, best = per_reading(numbers, [])
         held, best_held = per_reading(numbers, kept)
+        held_fits[row_id] = held
         out[row_id] = {
             "readings": alone,
             "closest_reading": best,
@@ -205,8 +208,36 @@ def row_bounds(
             "closest_reading": best,
             "error": together[best]["error"],
         }
+    out["_most_found"] = _most_found(
+        model, spec, [r for r in rows if r not in apart], kept_rows, held_fits, starts, samples
+    )
     bar.close()
     return out
+
+
+def _most_found(model, spec, candidates, kept_rows, first_fits, starts, samples):
+    """Greedy: the candidate row closest to its tolerance with the held rows joins them,
+    until none comes within it; the first round is `first_fits`, already computed."""
+    reading, by_row = spec.shipped.reading, {r.id: r for r in published_rows()}
+    held, added = list(kept_rows), []
+    numbers = [n for r in held for n in by_row[r].numbers]
+    fits = {
+        r: first_fits[r].get(reading)
+        or _bound_fit(model, spec, reading, by_row[r].numbers, numbers, starts, samples, r)
+        for r in candidates
+    }
+    while fits:
+        row = min(fits, key=lambda r: fits[r]["error"])
+        if fits[row]["error"] > 1.0:
+            break
+        held.append(row)
+        added.append({"row": row, **fits.pop(row)})
+        numbers = [n for r in held for n in by_row[r].numbers]
+        fits = {
+            r: _bound_fit(model, spec, reading, by_row[r].numbers, numbers, starts, samples, r)
+            for r in fits
+        }
+    return {"reading": reading, "rows": held, "added": added}
 
 
 def kinematic_plausibility(model: FrogModel) -> dict[str, Any]:

@@ -206,23 +206,45 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
 def most_rows_at_once(bounds: dict, comparable: int) -> str:
     """What the row bounds prove about how many rows any one setting reproduces: a row
     that no reading brings in with the reproduced ones costs one of them, and rows that
-    no reading holds together cost one of themselves."""
+    no reading holds together cost one of themselves; and how many the greedy search of
+    `row_bounds` found one setting to hold."""
     apart = [r for r, b in bounds.items() if not r.startswith("_")]
     apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["error"] > 1.0]
+    found = _most_found_text(bounds.get("_most_found"), comparable)
     if not apart:
-        return "Every row still off can be brought within tolerance with the reproduced ones."
+        return (
+            f"Every row still off can be brought within tolerance with the reproduced ones.{found}"
+        )
     together = bounds.get("_together")
     if together is not None and together["error"] > 1.0:
         return (
             f"No reading brings {' or '.join(apart)} within tolerance with the reproduced "
             f"rows, and none holds {' and '.join(apart)} together (smallest joint error "
             f"{together['error']:.2f}, {together['closest_reading']}): over the box, at "
-            f"most {comparable - 2} of the {comparable} comparable rows hold at once."
+            f"most {comparable - 2} of the {comparable} comparable rows hold at once.{found}"
         )
     return (
         f"No reading brings {' or '.join(apart)} within tolerance with the reproduced rows: "
         f"over the box, at most {comparable - 1} of the {comparable} comparable rows hold "
-        "at once."
+        f"at once.{found}"
+    )
+
+
+def _most_found_text(found: dict | None, comparable: int) -> str:
+    if found is None:
+        return ""
+    if not found["added"]:
+        return (
+            f" Under {found['reading']}, none of the other rows still off comes within its "
+            "tolerance with the reproduced ones held."
+        )
+    added = found["added"]
+    worst = max(added[-1]["kept_worst"], 1.0)
+    return (
+        f" Under {found['reading']}, adding the others to the held rows one at a time, the "
+        f"closest first, brings in {', '.join(a['row'] for a in added)}: one setting over "
+        f"the box holds {len(found['rows'])} of the {comparable} at once (every number of "
+        f"them within {worst:.2f} tolerance units), the most found."
     )
 
 
