@@ -288,17 +288,21 @@ def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
     """A held row stays within its tolerance (an excess counts a hundred-fold); rows that
     cannot be brought in with the held ones are then fitted together (a minimax over both
     rows' numbers is at least each row's own, whose numbers it includes); and the greedy
-    search's setting reproduces its rows when the report's own validation measures them."""
+    search's setting reproduces its rows when the report's own validation measures them.
+    Under `work_net` the kept joint-work share (V9) does not hold, so that reading is never
+    the held one, however close it brings the row."""
     spec = read_spec()
     kept = ["V1", "V2", "V3", "T2", "T5", "T3", "T6", "V5", "V8", "V9"]
+    readings = ["body_velocity", "work_net"]
     bounds = calibration_limits.row_bounds(
-        model, spec, ["T1", "V4", "V12"], kept, readings=["body_velocity"], starts=1, samples=64
+        model, spec, ["T4", "V4", "V12"], kept, readings=readings, starts=1, samples=64
     )
-    for row in ("T1", "V4", "V12"):
+    for row in ("T4", "V4", "V12"):
         held = bounds[row]["with_the_reproduced_rows"]
         assert held["reading"] == "body_velocity" and held["kept_worst"] <= 1.03
         assert bounds[row]["error"] <= held["error"] + 1e-9
-    apart = [r for r in ("T1", "V4", "V12") if bounds[r]["with_the_reproduced_rows"]["error"] > 1]
+    held = {r: bounds[r]["with_the_reproduced_rows"] for r in ("T4", "V4", "V12")}
+    apart = [r for r, fit in held.items() if fit["objective"] > 1]
     assert apart == ["V4", "V12"]
     together = bounds["_together"]
     assert together["error"] >= max(bounds[r]["error"] for r in apart) - 1e-6
@@ -306,13 +310,13 @@ def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
         n.observable for r in published_rows() if r.id in apart for n in r.numbers
     }
     found = bounds["_most_found"]
-    assert found["rows"] == [*kept, "T1"] and found["reading"] == spec.shipped.reading
+    assert found["rows"] == [*kept, "T4"] and found["reading"] == "body_velocity"
     fit = found["added"][-1]
     overrides = spec.readings[found["reading"]].overrides
     keys, values = list(fit["parameters"]), list(fit["parameters"].values())
     there = calibration.with_parameters(model, overrides, keys, values)
     errors = {r["id"]: r["error"] for r in validation.table(there)["rows"]}
-    assert errors["T1"] == pytest.approx(fit["error"], abs=1e-6) and errors["T1"] <= 1.0
+    assert errors["T4"] == pytest.approx(fit["error"], abs=1e-6) and errors["T4"] <= 1.0
     # The fit's PLS shares come from a 9 x 9 map, within 1 point (0.2 units) of validation's.
     assert max(errors[r] for r in kept) <= fit["kept_worst"] + 0.2
 

@@ -79,7 +79,8 @@ def z_residuals(numbers, values: dict[str, np.ndarray]) -> np.ndarray:
     frogs.*, the frog farthest from it), `INFEASIBLE_Z` where the model has no value."""
     columns = []
     for n in numbers:
-        z = np.vectorize(n.z, otypes=[float])(np.asarray(values[n.observable], dtype=float))
+        with np.errstate(invalid="ignore"):  # `z` compares NaN (no value): INFEASIBLE_Z below
+            z = np.vectorize(n.z, otypes=[float])(np.asarray(values[n.observable], dtype=float))
         if z.ndim > 1:
             farthest = np.argmax(np.where(np.isnan(z), np.inf, np.abs(z)), axis=1)
             z = z[np.arange(len(z)), farthest]

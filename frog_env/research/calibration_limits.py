@@ -143,12 +143,14 @@ def _bound_fit(model, spec, reading, numbers, kept, starts, samples, label):
     fitted = with_parameters(model, overrides, list(fit.parameters), fit.parameters.values())
     values = predict(fitted)
     entries = [number_entry(n, values[n.observable]) for n in numbers]
+    error = max(abs(n["z"]) for n in entries)
+    kept_worst = max((abs(number_entry(n, values[n.observable])["z"]) for n in kept), default=0.0)
     return {
-        "error": max(abs(n["z"]) for n in entries),
+        "error": error,
+        # The minimax's own value: above `error` where a held number leaves its tolerance.
+        "objective": max(error, HELD * (kept_worst - 1.0)),
         "numbers": {n["observable"]: {"model": n["model"], "z": n["z"]} for n in entries},
-        "kept_worst": max(
-            (abs(number_entry(n, values[n.observable])["z"]) for n in kept), default=0.0
-        ),
+        "kept_worst": kept_worst,
         "parameters": fit.parameters,
         "on_bound": fit.on_bound,
     }
@@ -168,8 +170,8 @@ def row_bounds(
     reading: alone, and with every row of `kept_rows` (those the shipped fit reproduces)
     held within its tolerance. The rows no reading brings in with the kept ones are then
     fitted together, alone, under each reading (`_together`): above 1, no setting holds
-    them at once. The others are added to the held rows one at a time under the shipped
-    reading, each time the one that comes closest, until none comes within its tolerance
+    them at once. The others are added to the held rows one at a time under each reading,
+    each time the one that comes closest, until none comes within its tolerance
     (`_most_found`: a setting that holds that many rows at once; docs/calibration.md)."""
     readings = list(readings or spec.readings)
     by_row = {r.id: r for r in published_rows()}
@@ -182,7 +184,7 @@ def row_bounds(
             label = "+".join(sorted({n.row for n in numbers}))
             fits[reading] = _bound_fit(model, spec, reading, numbers, held, starts, samples, label)
             bar.update()
-        best = min(fits, key=lambda r: fits[r]["error"])
+        best = min(fits, key=lambda r: fits[r]["objective"])
         return fits, best
 
     out, held_fits = {}, {}
@@ -196,9 +198,11 @@ def row_bounds(
             "closest_reading": best,
             "error": alone[best]["error"],
             "with_the_reproduced_rows": held[best_held] | {"reading": best_held},
-            "with_the_reproduced_rows_by_reading": {r: f["error"] for r, f in held.items()},
+            "with_the_reproduced_rows_by_reading": {
+                r: {k: f[k] for k in ("error", "kept_worst", "objective")} for r, f in held.items()
+            },
         }
-    apart = [r for r in rows if out[r]["with_the_reproduced_rows"]["error"] > 1.0]
+    apart = [r for r in rows if out[r]["with_the_reproduced_rows"]["objective"] > 1.0]
     if len(apart) > 1:
         bar.total += len(readings)
         together, best = per_reading([n for r in apart for n in by_row[r].numbers], [])
@@ -207,37 +211,39 @@ def row_bounds(
             "readings": together,
             "closest_reading": best,
             "error": together[best]["error"],
+            "objective": together[best]["objective"],
         }
+    candidates = [r for r in rows if r not in apart]
     out["_most_found"] = _most_found(
-        model, spec, [r for r in rows if r not in apart], kept_rows, held_fits, starts, samples
+        model, spec, readings, candidates, kept_rows, held_fits, starts, samples
     )
     bar.close()
     return out
 
 
-def _most_found(model, spec, candidates, kept_rows, first_fits, starts, samples):
-    """Greedy: the candidate row closest to its tolerance with the held rows joins them,
-    until none comes within it; the first round is `first_fits`, already computed."""
-    reading, by_row = spec.shipped.reading, {r.id: r for r in published_rows()}
-    held, added = list(kept_rows), []
-    numbers = [n for r in held for n in by_row[r].numbers]
-    fits = {
-        r: first_fits[r].get(reading)
-        or _bound_fit(model, spec, reading, by_row[r].numbers, numbers, starts, samples, r)
-        for r in candidates
-    }
-    while fits:
-        row = min(fits, key=lambda r: fits[r]["error"])
-        if fits[row]["error"] > 1.0:
-            break
-        held.append(row)
-        added.append({"row": row, **fits.pop(row)})
-        numbers = [n for r in held for n in by_row[r].numbers]
-        fits = {
-            r: _bound_fit(model, spec, reading, by_row[r].numbers, numbers, starts, samples, r)
-            for r in fits
-        }
-    return {"reading": reading, "rows": held, "added": added}
+def _most_found(model, spec, readings, candidates, kept_rows, first_fits, starts, samples):
+    """Greedy, under each reading: the candidate row closest to its tolerance with the held
+    rows joins them, until none comes within it (the first round is `first_fits`, already
+    computed). The reading that holds the most rows, and each reading's count."""
+    by_row = {r.id: r for r in published_rows()}
+    searches = {}
+    for reading in readings:
+        held, added = list(kept_rows), []
+        fits = {r: first_fits[r][reading] for r in candidates}
+        while fits:
+            row = min(fits, key=lambda r: fits[r]["objective"])
+            if fits[row]["objective"] > 1.0:
+                break
+            held.append(row)
+            added.append({"row": row, **fits.pop(row)})
+            numbers = [n for r in held for n in by_row[r].numbers]
+            fits = {
+                r: _bound_fit(model, spec, reading, by_row[r].numbers, numbers, starts, samples, r)
+                for r in fits
+            }
+        searches[reading] = {"reading": reading, "rows": held, "added": added}
+    best = max(searches, key=lambda r: len(searches[r]["rows"]))
+    return searches[best] | {"rows_by_reading": {r: len(f["rows"]) for r, f in searches.items()}}
 
 
 def kinematic_plausibility(model: FrogModel) -> dict[str, Any]:

@@ -209,7 +209,7 @@ def most_rows_at_once(bounds: dict, comparable: int) -> str:
     no reading holds together cost one of themselves; and how many the greedy search of
     `row_bounds` found one setting to hold."""
     apart = [r for r, b in bounds.items() if not r.startswith("_")]
-    apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["error"] > 1.0]
+    apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["objective"] > 1.0]
     found = _most_found_text(bounds.get("_most_found"), comparable)
     if not apart:
         return (
@@ -235,16 +235,17 @@ def _most_found_text(found: dict | None, comparable: int) -> str:
         return ""
     if not found["added"]:
         return (
-            f" Under {found['reading']}, none of the other rows still off comes within its "
-            "tolerance with the reproduced ones held."
+            " Under no reading does any other row still off come within its tolerance with "
+            "the reproduced ones held."
         )
     added = found["added"]
     worst = max(added[-1]["kept_worst"], 1.0)
     return (
-        f" Under {found['reading']}, adding the others to the held rows one at a time, the "
-        f"closest first, brings in {', '.join(a['row'] for a in added)}: one setting over "
-        f"the box holds {len(found['rows'])} of the {comparable} at once (every number of "
-        f"them within {worst:.2f} tolerance units), the most found."
+        " Adding the others to the held rows one at a time, the closest first, under each "
+        f"reading brings in the most under {found['reading']}: "
+        f"{', '.join(a['row'] for a in added)}, so one setting over the box holds "
+        f"{len(found['rows'])} of the {comparable} at once (every number of them within "
+        f"{worst:.2f} tolerance units), the most found."
     )
 
 
