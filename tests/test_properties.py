@@ -9,7 +9,7 @@ from io import StringIO
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -251,6 +251,7 @@ ENV_OPTIONS = [
 
 
 @given(st.dictionaries(st.sampled_from(ENV_OPTIONS), st.one_of(values, edges), max_size=2))
+@example({"config": "\n"})  # a file name with a newline: the error names it by its repr
 @settings(max_examples=100)
 def test_any_env_kwargs_make_an_env_that_steps_or_are_one_line(kwargs):
     """gym.make_vec's keywords of every kind: a native vector env whose step is finite and

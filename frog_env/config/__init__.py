@@ -342,10 +342,9 @@ def load_config(
     try:
         return _validated(_merge(data, _read_yaml(Path(source))))
     except ConfigError as exc:
-        message = str(exc)
-        raise ConfigError(
-            message if message.startswith(str(source)) else f"{source}: {message}"
-        ) from None
+        message, name = str(exc), str(source)
+        name = name if name.isprintable() else repr(name)  # the error stays one line
+        raise ConfigError(message if message.startswith(name) else f"{name}: {message}") from None
 
 
 @functools.cache
