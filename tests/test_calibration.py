@@ -15,6 +15,7 @@ from frog_env.research import (
     batch,
     calibration,
     calibration_limits,
+    calibration_report,
     crossval,
     predictions,
     solvers,
@@ -319,6 +320,28 @@ def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
     assert errors["T4"] == pytest.approx(fit["error"], abs=1e-6) and errors["T4"] <= 1.0
     # The fit's PLS shares come from a 9 x 9 map, within 1 point (0.2 units) of validation's.
     assert max(errors[r] for r in kept) <= fit["kept_worst"] + 0.2
+
+
+@pytest.mark.parametrize(
+    ("held", "joint", "most"),
+    [
+        ({"V4": 2.1, "V12": 1.3, "T1": 0.3}, 1.3, 18),  # neither joins, nor both together
+        ({"V4": 2.1, "V12": 1.3, "T1": 0.3}, 0.5, 19),  # together, but not with the kept
+        ({"V4": 2.1, "T1": 0.3}, None, 19),  # one row that never joins costs one
+        ({"T1": 0.3}, None, None),  # every row can join: no bound
+    ],
+)
+def test_most_rows_at_once_counts_by_the_pigeonhole(held, joint, most):
+    """A setting with all but one row must hold every row that cannot join the kept ones
+    but one, so one such row costs a row; two that cannot hold together cost two."""
+    bounds = {r: {"with_the_reproduced_rows": {"objective": e}} for r, e in held.items()}
+    if joint is not None:
+        bounds["_together"] = {"error": joint, "closest_reading": "decisions"}
+    sentence = calibration_report.most_rows_at_once(bounds, 20)
+    if most is None:
+        assert "at most" not in sentence
+    else:
+        assert f"at most {most} of the 20" in sentence
 
 
 def test_deceleration_floor_of_pure_translation(model):

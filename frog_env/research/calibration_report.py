@@ -223,10 +223,16 @@ def most_rows_at_once(bounds: dict, comparable: int) -> str:
             f"{together['error']:.2f}, {together['closest_reading']}): over the box, at "
             f"most {comparable - 2} of the {comparable} comparable rows hold at once.{found}"
         )
+    joint = ""
+    if together is not None:
+        joint = (
+            f" (fitted together alone, {' and '.join(apart)} come within "
+            f"{together['error']:.2f}, under {together['closest_reading']})"
+        )
     return (
-        f"No reading brings {' or '.join(apart)} within tolerance with the reproduced rows: "
-        f"over the box, at most {comparable - 1} of the {comparable} comparable rows hold "
-        f"at once.{found}"
+        f"No reading brings {' or '.join(apart)} within tolerance with the reproduced rows"
+        f"{joint}: over the box, at most {comparable - 1} of the {comparable} comparable rows "
+        f"hold at once.{found}"
     )
 
 
