@@ -291,7 +291,7 @@ def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
     rows' numbers is at least each row's own, whose numbers it includes); and the greedy
     search's setting reproduces its rows when the report's own validation measures them.
     Under `work_net` the kept joint-work share (V9) does not hold, so that reading is never
-    the held one, however close it brings the row."""
+    the held one, however close it brings the row, and its greedy search counts nothing."""
     spec = read_spec()
     kept = ["V1", "V2", "V3", "T2", "T5", "T3", "T6", "V5", "V8", "V9"]
     readings = ["body_velocity", "work_net"]
@@ -318,8 +318,9 @@ def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
     there = calibration.with_parameters(model, overrides, keys, values)
     errors = {r["id"]: r["error"] for r in validation.table(there)["rows"]}
     assert errors["T4"] == pytest.approx(fit["error"], abs=1e-6) and errors["T4"] <= 1.0
-    # The fit's PLS shares come from a 9 x 9 map, within 1 point (0.2 units) of validation's.
-    assert max(errors[r] for r in kept) <= fit["kept_worst"] + 0.2
+    kept_worst = max(errors[r] for r in kept)
+    assert kept_worst == pytest.approx(fit["kept_worst"], abs=1e-6) and kept_worst <= 1.0
+    assert found["rows_by_reading"] == {"body_velocity": len(kept) + 1, "work_net": None}
 
 
 @pytest.mark.parametrize(

@@ -112,20 +112,21 @@ def _name(row: str) -> str:
     return next(t.name for t in TARGETS if t.row == row)
 
 
-HELD = 100.0  # weight of a held number's excess over its tolerance
+HELD = 100.0  # how steeply a held number counts as it nears its tolerance's edge
 
 
 def _bound_fit(model, spec, reading, numbers, kept, starts, samples, label):
     """Minimax over the bound's box of `numbers`' |z|, with every number of `kept` held
-    within its tolerance (each counts only by how far it leaves it, a hundred-fold: at the
-    optimum none leaves it by more than a hundredth of the row's error)."""
+    within its tolerance: a held number counts as 1 + HELD (|z| - 1) once that is positive,
+    0 below 1 - 1/HELD, so the minimax's value is at most 1 exactly when the row and every
+    held number are within tolerance. Values are measured as `frogswim validate` does."""
     box, overrides = spec.bounds(reading, bound=True), spec.readings[reading].overrides
     fn = residual_function(model, box, None, [*numbers, *kept], overrides)
     k = len(numbers)
 
     def held(U):
         R = fn(U)
-        R[:, k:] = np.sign(R[:, k:]) * np.maximum(np.abs(R[:, k:]) - 1.0, 0.0) * HELD
+        R[:, k:] = np.sign(R[:, k:]) * np.maximum(1.0 + HELD * (np.abs(R[:, k:]) - 1.0), 0.0)
         return R
 
     fit = fit_parameters(
@@ -147,8 +148,8 @@ def _bound_fit(model, spec, reading, numbers, kept, starts, samples, label):
     kept_worst = max((abs(number_entry(n, values[n.observable])["z"]) for n in kept), default=0.0)
     return {
         "error": error,
-        # The minimax's own value: above `error` where a held number leaves its tolerance.
-        "objective": max(error, HELD * (kept_worst - 1.0)),
+        # The minimax's own value: above 1 where the row or a held number is off.
+        "objective": max(error, 1.0 + HELD * (kept_worst - 1.0)),
         "numbers": {n["observable"]: {"model": n["model"], "z": n["z"]} for n in entries},
         "kept_worst": kept_worst,
         "parameters": fit.parameters,
@@ -187,7 +188,7 @@ def row_bounds(
         best = min(fits, key=lambda r: fits[r]["objective"])
         return fits, best
 
-    out, held_fits = {}, {}
+    out, held_fits = {"_kept": list(kept_rows)}, {}
     for row_id in rows:
         numbers = list(by_row[row_id].numbers)
         alone, best = per_reading(numbers, [])
@@ -224,8 +225,10 @@ def row_bounds(
 def _most_found(model, spec, readings, candidates, kept_rows, first_fits, starts, samples):
     """Greedy, under each reading: the candidate row closest to its tolerance with the held
     rows joins them, until none comes within it (the first round is `first_fits`, already
-    computed). The reading that holds the most rows, and each reading's count."""
+    computed). A reading under which the kept rows do not hold even alone counts None. The
+    reading that holds the most rows, and each reading's count."""
     by_row = {r.id: r for r in published_rows()}
+    kept = [n for r in kept_rows for n in by_row[r].numbers]
     searches = {}
     for reading in readings:
         held, added = list(kept_rows), []
@@ -241,9 +244,14 @@ def _most_found(model, spec, readings, candidates, kept_rows, first_fits, starts
                 r: _bound_fit(model, spec, reading, by_row[r].numbers, numbers, starts, samples, r)
                 for r in fits
             }
+        if not added:
+            alone = _bound_fit(model, spec, reading, kept, [], starts, samples, "kept")
+            if alone["error"] > 1.0:
+                held = None
         searches[reading] = {"reading": reading, "rows": held, "added": added}
-    best = max(searches, key=lambda r: len(searches[r]["rows"]))
-    return searches[best] | {"rows_by_reading": {r: len(f["rows"]) for r, f in searches.items()}}
+    count = {r: None if f["rows"] is None else len(f["rows"]) for r, f in searches.items()}
+    best = max(count, key=lambda r: -1 if count[r] is None else count[r])
+    return searches[best] | {"rows_by_reading": count}
 
 
 def kinematic_plausibility(model: FrogModel) -> dict[str, Any]:

@@ -177,6 +177,14 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
         return lines + ["Every comparable row is reproduced."]
     if bounds is None:
         return lines + ["No record of the row bounds is shipped."]
+    reproduced = [r["id"] for r in rows if r["verdict"] == "reproduced"]
+    if "_kept" in bounds and set(bounds["_kept"]) != set(reproduced):
+        lines += [
+            f"The record holds {', '.join(bounds['_kept'])}, the rows reproduced where it was "
+            f"made; this configuration reproduces {', '.join(reproduced) or 'none'}: rerun "
+            "`frogswim calibrate --row-bounds` for its bounds.",
+            "",
+        ]
     lines += [
         "Each row fitted by minimax over the bound's box (the calibration box with body mass, "
         "the foot and body drag coefficients and the body's added-mass coefficient free): "
@@ -204,10 +212,10 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
 
 
 def most_rows_at_once(bounds: dict, comparable: int) -> str:
-    """What the row bounds prove about how many rows any one setting reproduces: a row
-    that no reading brings in with the reproduced ones costs one of them, and rows that
-    no reading holds together cost one of themselves; and how many the greedy search of
-    `row_bounds` found one setting to hold."""
+    """What the row bounds' fits imply about how many rows any one setting reproduces (as
+    bounds, the best fits found): a row that no reading brings in with the reproduced ones
+    costs one of them, and rows that no reading holds together cost one of themselves;
+    and how many the greedy search of `row_bounds` found one setting to hold."""
     apart = [r for r, b in bounds.items() if not r.startswith("_")]
     apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["objective"] > 1.0]
     found = _most_found_text(bounds.get("_most_found"), comparable)
@@ -220,8 +228,9 @@ def most_rows_at_once(bounds: dict, comparable: int) -> str:
         return (
             f"No reading brings {' or '.join(apart)} within tolerance with the reproduced "
             f"rows, and none holds {' and '.join(apart)} together (smallest joint error "
-            f"{together['error']:.2f}, {together['closest_reading']}): over the box, at "
-            f"most {comparable - 2} of the {comparable} comparable rows hold at once.{found}"
+            f"{together['error']:.2f}, {together['closest_reading']}): over the box, by the "
+            f"best fits found, at most {comparable - 2} of the {comparable} comparable rows "
+            f"hold at once.{found}"
         )
     joint = ""
     if together is not None:
@@ -231,27 +240,26 @@ def most_rows_at_once(bounds: dict, comparable: int) -> str:
         )
     return (
         f"No reading brings {' or '.join(apart)} within tolerance with the reproduced rows"
-        f"{joint}: over the box, at most {comparable - 1} of the {comparable} comparable rows "
-        f"hold at once.{found}"
+        f"{joint}: over the box, by the best fits found, at most {comparable - 1} of the "
+        f"{comparable} comparable rows hold at once.{found}"
     )
 
 
 def _most_found_text(found: dict | None, comparable: int) -> str:
     if found is None:
         return ""
+    if found["rows"] is None:
+        return " Under no reading do the reproduced rows hold together over the box."
     if not found["added"]:
         return (
             " Under no reading does any other row still off come within its tolerance with "
             "the reproduced ones held."
         )
-    added = found["added"]
-    worst = max(added[-1]["kept_worst"], 1.0)
     return (
         " Adding the others to the held rows one at a time, the closest first, under each "
         f"reading brings in the most under {found['reading']}: "
-        f"{', '.join(a['row'] for a in added)}, so one setting over the box holds "
-        f"{len(found['rows'])} of the {comparable} at once (every number of them within "
-        f"{worst:.2f} tolerance units), the most found."
+        f"{', '.join(a['row'] for a in found['added'])}, so one setting over the box "
+        f"reproduces {len(found['rows'])} of the {comparable} at once, the most found."
     )
 
 
