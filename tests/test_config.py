@@ -160,6 +160,17 @@ def test_bad_yaml_is_one_error_naming_the_file(tmp_path, text, message):
     assert "\n" not in str(err.value) and len(str(err.value)) < 300
 
 
+@pytest.mark.parametrize("text", ["- 1\n", "body:\n  mass: [0.02\n", "body: {mass: -1}\n"])
+def test_a_file_name_with_a_newline_is_named_by_its_repr(tmp_path, text):
+    """Not a mapping, bad YAML or a bad value: the error stays one line however the file is
+    named."""
+    path = tmp_path / "my\nconfig.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert repr(str(path)) in str(err.value) and "\n" not in str(err.value)
+
+
 def test_yaml_exponent_without_a_dot_is_a_number(tmp_path):
     """YAML 1.1 (PyYAML) reads 3e-4 as a string; Python and YAML 1.2 read a float."""
     path = tmp_path / "mine.yaml"

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .yaml_files import ConfigError, read_yaml, shown
+from .yaml_files import ConfigError, file_name, read_yaml, shown
 
 
 def _positive(x: float) -> bool:
@@ -306,7 +306,9 @@ def _read_yaml(path: Path) -> Mapping[str, Any]:
     if data is None:
         return {}
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{path}: must hold a mapping of sections (got a {type(data).__name__})")
+        raise ConfigError(
+            f"{file_name(path)}: must hold a mapping of sections (got a {type(data).__name__})"
+        )
     return data
 
 
@@ -342,8 +344,7 @@ def load_config(
     try:
         return _validated(_merge(data, _read_yaml(Path(source))))
     except ConfigError as exc:
-        message, name = str(exc), str(source)
-        name = name if name.isprintable() else repr(name)  # the error stays one line
+        message, name = str(exc), file_name(source)
         raise ConfigError(message if message.startswith(name) else f"{name}: {message}") from None
 
 

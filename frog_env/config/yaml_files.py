@@ -23,6 +23,13 @@ def shown(value: Any) -> str:
     return reprlib.repr(value)
 
 
+def file_name(path: str | Path) -> str:
+    """A file's name for a one-line error: as it is, or its repr where it holds a newline
+    or another character that does not print."""
+    name = str(path)
+    return name if name.isprintable() else repr(name)
+
+
 # Bounds on what a config file may hold: far beyond any config, far below what would take
 # a reader minutes or gigabytes (an alias "bomb" repeats a few nodes exponentially).
 MAX_YAML_BYTES = 1_000_000
@@ -112,10 +119,11 @@ def read_yaml(path: str | Path, what: str = "config file") -> Any:
     """The data of a YAML file (`StrictLoader`), within the bounds above; a `ConfigError` of
     one line naming the file, and the line and column of a syntax error, if it cannot be
     read."""
+    name = file_name(path)
     try:
         size = Path(path).stat().st_size
         if size > MAX_YAML_BYTES:
-            raise ConfigError(f"{path}: {size} bytes; a {what} is at most {MAX_YAML_BYTES} bytes")
+            raise ConfigError(f"{name}: {size} bytes; a {what} is at most {MAX_YAML_BYTES} bytes")
         text = Path(path).read_text()
     except OSError as exc:
         raise ConfigError(f"cannot read {what} {shown(str(path))}: {exc.strerror}") from None
@@ -129,19 +137,19 @@ def read_yaml(path: str | Path, what: str = "config file") -> Any:
         try:
             nodes = _expanded_nodes(node)
         except ValueError as exc:
-            raise ConfigError(f"{path}: invalid YAML: {exc}") from None
+            raise ConfigError(f"{name}: invalid YAML: {exc}") from None
         if nodes > MAX_YAML_NODES:
             raise ConfigError(
-                f"{path}: more than {MAX_YAML_NODES} values (aliases expanded); "
+                f"{name}: more than {MAX_YAML_NODES} values (aliases expanded); "
                 f"a {what} holds far fewer"
             )
         return loader.construct_document(node)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name
         problem = " ".join(str(exc.problem or exc.context).split())
         raise ConfigError(f"{where}: invalid YAML: {problem[:200]}") from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: invalid YAML: {str(exc).splitlines()[0][:200]}") from None
+        raise ConfigError(f"{name}: invalid YAML: {str(exc).splitlines()[0][:200]}") from None
     finally:
         loader.dispose()
