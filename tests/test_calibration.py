@@ -345,6 +345,18 @@ def test_most_rows_at_once_counts_by_the_pigeonhole(held, joint, most):
         assert f"at most {most} of the 20" in sentence
 
 
+def test_most_rows_at_once_names_the_rows_the_record_lacks():
+    """A row left off that the record holds no bound for is not one 'brought within
+    tolerance': the sentence names it, and keeps the bound the recorded rows set."""
+    joins = {"T1": {"with_the_reproduced_rows": {"objective": 0.3}}}
+    sentence = calibration_report.most_rows_at_once(joins, 20, ["T1", "V4"])
+    assert "no bound for V4" in sentence and "Every recorded row" in sentence
+    assert "Every row still off" not in sentence
+    apart = joins | {"V12": {"with_the_reproduced_rows": {"objective": 1.3}}}
+    sentence = calibration_report.most_rows_at_once(apart, 20, ["T1", "V4", "V12"])
+    assert "no bound for V4:" in sentence and "at most 19 of the 20" in sentence
+
+
 def test_deceleration_floor_of_pure_translation(model):
     """The foot's final aft velocity is V_t sech^2(pi/2) (docs/model.md §2); a body that never
     overtakes the foot ends slower than that, so the deceleration from the paper's 0.38 m/s

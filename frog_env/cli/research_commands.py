@@ -40,7 +40,7 @@ def cmd_calibrate(args) -> None:
                     f"{row}: alone {b['error']:.3f} ({b['closest_reading']}); with the "
                     f"reproduced rows kept {held['error']:.3f} ({held['reading']})"
                 )
-        print(calibration_report.most_rows_at_once(bounds, len(off) + len(kept)))
+        print(calibration_report.most_rows_at_once(bounds, len(off) + len(kept), off))
         print(f"wrote {args.out}")
         return
     if args.cross_validate:

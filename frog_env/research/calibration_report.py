@@ -6,6 +6,8 @@ text `frogswim calibrate` prints."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from .calibration import TARGETS
 
 
@@ -208,17 +210,31 @@ def row_bounds_markdown(bounds: dict | None, rows: list[dict]) -> list[str]:
             f"| {held['error']:.2f}, {held['reading']} | {_values(held['numbers'])} |"
         )
     comparable = sum(r["verdict"] != "not reproducible" for r in rows)
-    return lines + ["", most_rows_at_once(bounds, comparable)]
+    off_ids = [r["id"] for r in off]
+    return lines + ["", most_rows_at_once(bounds, comparable, off_ids)]
 
 
-def most_rows_at_once(bounds: dict, comparable: int) -> str:
+def most_rows_at_once(bounds: dict, comparable: int, off: Sequence[str] = ()) -> str:
     """What the row bounds' fits imply about how many rows any one setting reproduces (as
     bounds, the best fits found): a row that no reading brings in with the reproduced ones
     costs one of them, and rows that no reading holds together cost one of themselves;
-    and how many the greedy search of `row_bounds` found one setting to hold."""
+    and how many the greedy search of `row_bounds` found one setting to hold. `off`: the
+    rows the configuration leaves off, to name those the record has no bound for."""
     apart = [r for r, b in bounds.items() if not r.startswith("_")]
     apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["objective"] > 1.0]
     found = _most_found_text(bounds.get("_most_found"), comparable)
+    unrecorded = [r for r in off if r not in bounds]
+    if unrecorded:
+        missing = (
+            f"The record has no bound for {', '.join(unrecorded)}: rerun "
+            "`frogswim calibrate --row-bounds`. "
+        )
+        if not apart:
+            return (
+                f"{missing}Every recorded row still off can be brought within tolerance "
+                f"with the reproduced ones.{found}"
+            )
+        return missing + most_rows_at_once(bounds, comparable)
     if not apart:
         return (
             f"Every row still off can be brought within tolerance with the reproduced ones.{found}"
