@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 import pytest
-from scipy.optimize import approx_fprime, least_squares, linprog
+from scipy.optimize import approx_fprime, brentq, least_squares, linprog
 
 from frog_env.cli import main
 from frog_env.config import ConfigError
@@ -72,6 +72,24 @@ def test_batched_jacobians_are_scipys_forward_differences():
     alone = least_squares(f, [0.5, 0.5], bounds=(0, 1), xtol=1e-10, ftol=1e-10, gtol=1e-10)
     unit, cost = solvers.least_squares_unit_box(residuals, 2, starts=1)
     assert np.array_equal(unit, alone.x) and cost == alone.cost
+
+
+def test_a_robust_loss_solves_its_estimating_equation():
+    """One value fitted to four points and an outlier, residuals in units of 0.05: the
+    Cauchy M-estimate is the root near the bulk of sum r_i / (1 + r_i^2) = 0 (brentq), the
+    linear loss's the mean, which the outlier pulls."""
+    data = np.array([0.30, 0.31, 0.29, 0.30, 0.90])
+    residuals = solvers.Residuals(lambda X: (X[:, :1] - data) / 0.05)
+    mean, _ = solvers.least_squares_unit_box(residuals, 1, starts=1)
+    cauchy, _ = solvers.least_squares_unit_box(residuals, 1, starts=1, loss="cauchy")
+
+    def cauchy_score(c):
+        r = (c - data) / 0.05
+        return np.sum(r / (1 + r**2))
+
+    root = brentq(cauchy_score, 0.25, 0.4)
+    assert mean[0] == pytest.approx(np.mean(data), abs=1e-8)
+    assert cauchy[0] == pytest.approx(root, abs=1e-6) and abs(root - 0.3) < 0.01
 
 
 def test_a_batch_of_parameter_vectors_is_each_vector_alone(model):
@@ -193,6 +211,11 @@ def test_bad_objective_and_bounds_are_refused(model):
         calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER, objective="median")
     with pytest.raises(ValueError, match="bounds of foot.length .*0.04, 0.03"):
         calibration.fit_parameters(model, {"foot.length": (0.04, 0.03)}, PAPER)
+    for loss, objective in (("median", "least_squares"), ("cauchy", "minimax")):
+        with pytest.raises(ValueError, match=f"loss must be one of .*got '{loss}' with"):
+            calibration.fit_parameters(
+                model, {"foot.length": (0.03, 0.04)}, PAPER, objective=objective, loss=loss
+            )
     name = calibration.TARGETS[0].name
     with pytest.raises(ValueError, match=f"target {name} must be finite and non-zero"):
         calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER | {name: 0.0})
@@ -257,6 +280,38 @@ def test_cross_validation_leaves_each_group_out(model):
     errors = [e["error"] for e in candidate["out_of_sample"].values()]
     assert candidate["score"]["mean_error"] == pytest.approx(np.mean(errors))
     assert record["winner"]["reading"] == "decisions"
+
+
+def test_cross_validation_fits_with_the_loss_and_box_it_is_given(model):
+    """With a robust loss over the bound's wider box, a fold's fit is the fit of its rows
+    alone with that loss over that box."""
+    spec = read_spec()
+    record = crossval.cross_validate(
+        model,
+        spec,
+        readings=["decisions"],
+        target_sets=("paper",),
+        objectives=("least_squares",),
+        folds=["T6"],
+        starts=1,
+        draws=16,
+        loss="soft_l1",
+        bound=True,
+    )
+    assert record["box"]["decisions"] == spec.bounds(bound=True) and record["loss"] == "soft_l1"
+    six = {k: v for k, v in PAPER.items() if not k.startswith("deceleration_pct.half_both")}
+    alone = calibration.fit_parameters(
+        model,
+        spec.bounds(bound=True),
+        six,
+        overrides=spec.readings["decisions"].overrides,
+        starts=1,
+        loss="soft_l1",
+    )
+    (candidate,) = record["candidates"]
+    held = candidate["out_of_sample"]["T6"]["parameters"]
+    assert set(held) == set(spec.bounds(bound=True)) and "body.mass" in held
+    assert held == pytest.approx(alone.parameters, rel=1e-9)
 
 
 def test_shipped_config_is_the_recorded_cross_validation_winner(model):

@@ -210,21 +210,31 @@ def fit_parameters(
     label: str = "paper",
     sobol=None,
     residuals: solvers.Residuals | None = None,
+    loss: str = "linear",
 ) -> Fit:
     """Fit the parameters in `bounds` by least squares (cost 0.5 sum r^2, `starts` starting
     points) or minimax (the smallest worst |r|, `samples` Sobol points then SLSQP from the
     best `starts`): to `targets` (observable -> value) by relative residuals, or to the
     published `numbers` by their distances in tolerance units. `sobol`, `residuals`: an
-    earlier Sobol stage of the same residual function, to reuse (cross-validation)."""
+    earlier Sobol stage of the same residual function, to reuse (cross-validation);
+    `loss`: least squares' loss (`solvers.LOSSES`: a robust one weighs the residuals far
+    beyond one unit less than their squares)."""
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)} (got {objective!r})")
+    if loss not in solvers.LOSSES or (loss != "linear" and objective != "least_squares"):
+        raise ValueError(
+            f"loss must be one of {', '.join(solvers.LOSSES)}, and 'linear' but for least "
+            f"squares (got {loss!r} with {objective})"
+        )
     overrides = overrides or {}
     keys, low, high = _unit_box(bounds)
     if residuals is None:
         residuals = solvers.Residuals(residual_function(model, bounds, targets, numbers, overrides))
     before = residuals.evaluations
     if objective == "least_squares":
-        unit, _ = solvers.least_squares_unit_box(residuals, len(keys), starts=starts, seed=seed)
+        unit, _ = solvers.least_squares_unit_box(
+            residuals, len(keys), starts=starts, seed=seed, loss=loss
+        )
     else:
         unit, _, _ = solvers.minimax_unit_box(
             residuals, len(keys), samples=samples, starts=starts, seed=seed, sobol=sobol

@@ -70,11 +70,13 @@ def _family(
     starts: int,
     samples: int,
     draws: int,
+    loss: str,
+    bound: bool,
     tick,
 ) -> list[dict[str, Any]]:
     """Every candidate of one reading and target set: its fold fits and its full fit."""
     entry = spec.readings[reading]
-    box = spec.bounds(reading)
+    box = spec.bounds(reading, bound=bound)
     if targets == "paper":
         rows = [t.row for t in calibration.TARGETS]
         fn = calibration.residual_function(
@@ -100,6 +102,7 @@ def _family(
                 starts=starts,
                 objective=objective,
                 samples=samples,
+                loss=loss,
                 residuals=_Columns(full, keep),
                 sobol=None
                 if sobol is None
@@ -165,10 +168,7 @@ def _keep(parts, task, settings, result: list) -> list:
 
 def _task(arguments) -> list[dict[str, Any]]:
     """One (reading, target set) of the cross-validation, in a worker process."""
-    model, spec, reading, targets, objectives, folds, starts, samples, draws = arguments
-    return _family(
-        model, spec, reading, targets, objectives, folds, starts, samples, draws, lambda: None
-    )
+    return _family(*arguments, lambda: None)
 
 
 def cross_validate(
@@ -183,12 +183,15 @@ def cross_validate(
     draws: int = 500,
     workers: int = 1,
     parts: str | Path | None = None,
+    loss: str = "linear",
+    bound: bool = False,
 ) -> dict[str, Any]:
     """Leave-one-group-out cross-validation of every candidate (targets x objective x
     reading); `folds`: the groups left out in turn (default: all of them; a §7 fit predicts
     every V row without leaving it out); `workers`: processes, each taking one reading and
     target set at a time; `parts`: a folder that keeps each reading and target set's result
-    as it is done, and from which a rerun with the same settings takes it. Returns the
+    as it is done, and from which a rerun with the same settings takes it; `loss`: least
+    squares' (`solvers.LOSSES`); `bound`: fit over the bound's wider box. Returns the
     JSON-able record: each candidate's out-of-sample errors, its score, its fit to every
     group, and the winner."""
     start = time.perf_counter()
@@ -196,11 +199,12 @@ def cross_validate(
     folds = list(folds or groups())
     t_folds = [g for g in folds if g.startswith("T")]
     tasks = [
-        (model, spec, r, t, objectives, t_folds if t == "paper" else folds, starts, samples, draws)
+        (model, spec, r, t, objectives, t_folds if t == "paper" else folds, starts, samples)
+        + (draws, loss, bound)
         for r, t in itertools.product(readings, target_sets)
     ]
     settings = {"objectives": list(objectives), "folds": folds, "starts": starts}
-    settings |= {"samples": samples, "draws": draws}
+    settings |= {"samples": samples, "draws": draws, "loss": loss, "bound": bound}
     done = {i: _part(parts, task, settings) for i, task in enumerate(tasks)}
     todo = [i for i, result in done.items() if result is None]
     if workers > 1:
@@ -228,7 +232,8 @@ def cross_validate(
         "starts": starts,
         "samples": samples,
         "draws": draws,
-        "box": {r: spec.bounds(r) for r in readings},
+        "loss": loss,
+        "box": {r: spec.bounds(r, bound=bound) for r in readings},
         "candidates": candidates,
         "winner": {k: best[k] for k in ("targets", "objective", "reading")},
         "summary": [

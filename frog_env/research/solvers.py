@@ -12,6 +12,7 @@ import numpy as np
 
 SOBOL_BATCH = 512  # points a call in the Sobol stage
 MINIMAX_STEP = 1e-7  # the absolute forward-difference step of minimax's Jacobian
+LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")  # scipy's; "linear" is r^2
 
 
 class Residuals:
@@ -53,11 +54,13 @@ class Residuals:
 
 
 def least_squares_unit_box(
-    residuals: Residuals, dim: int, starts: int = 4, seed: int = 0
+    residuals: Residuals, dim: int, starts: int = 4, seed: int = 0, loss: str = "linear"
 ) -> tuple[np.ndarray, float]:
     """Minimise 0.5 sum r_i^2 over [0, 1]^dim from the box's centre and `starts - 1` random
-    points; returns (x, cost). The '2-point' Jacobian's shifted points go to `residuals` in
-    one batch (`least_squares`' `workers`: a map over them)."""
+    points; returns (x, cost). `loss`: one of scipy's robust losses in place of r^2
+    (`LOSSES`), with its scale at 1 (for residuals in tolerance units, the edge of
+    agreement). The '2-point' Jacobian's shifted points go to `residuals` in one batch
+    (`least_squares`' `workers`: a map over them)."""
     from scipy.optimize import least_squares
 
     rng = np.random.default_rng(seed)
@@ -68,6 +71,7 @@ def least_squares_unit_box(
             residuals.one,
             x0,
             bounds=(0.0, 1.0),
+            loss=loss,
             xtol=1e-10,
             ftol=1e-10,
             gtol=1e-10,
