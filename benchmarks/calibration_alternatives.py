@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 from concurrent.futures import ProcessPoolExecutor
 
 from frog_env.model import load_model
@@ -52,47 +53,51 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--workers", type=int, default=2, help="variants cross-validated at once")
     args = parser.parse_args()
+    if args.workers < 1:
+        parser.error(f"--workers must be at least 1 (got {args.workers})")
     shipped = read_spec().shipped
+    name = f"{shipped.targets} / {shipped.objective} / {shipped.reading}"
     if shipped.objective != "least_squares":
         raise SystemExit(f"the shipped objective is {shipped.objective}: no loss to vary")
+    record = validation.fits_record()
+    recorded = next(
+        (
+            c["score"]
+            for c in (record or {}).get("candidates", [])
+            if (c["targets"], c["objective"], c["reading"])
+            == (shipped.targets, shipped.objective, shipped.reading)
+        ),
+        None,
+    )
+    if recorded is None:
+        raise SystemExit(f"the shipped cross-validation record holds no candidate {name}")
+    start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = dict(zip(VARIANTS, pool.map(candidate, VARIANTS), strict=True))
-
-    record = validation.fits_record()
-    if record is None:
-        raise SystemExit("no cross-validation record is shipped: run frogswim calibrate first")
-    recorded = next(
-        c["score"]
-        for c in record["candidates"]
-        if (c["targets"], c["objective"], c["reading"])
-        == (shipped.targets, shipped.objective, shipped.reading)
-    )
-    print(
-        f"{shipped.targets} / {shipped.objective} / {shipped.reading}, leave-one-row-out "
-        f"(errors in tolerance units; 1 = the edge of agreement)"
-    )
+    print(f"{name}, leave-one-row-out (errors in tolerance units; 1 = the edge of agreement)")
     print(
         f"{'variant':24s} {'mean error':>10s} {'RMS':>6s} {'out of sample':>13s} "
         f"{'in sample':>9s} {'s':>5s}  off out of sample"
     )
-    for name, c in results.items():
+    for variant, c in results.items():
         score = c["score"]
-        off = [g for g, e in c["out_of_sample"].items() if e["error"] > 1.0]
+        off = [f"{g} {e['error']:.2f}" for g, e in c["out_of_sample"].items() if e["error"] > 1]
         print(
-            f"{name:24s} {score['mean_error']:10.3f} {score['rms_error']:6.3f} "
+            f"{variant:24s} {score['mean_error']:10.3f} {score['rms_error']:6.3f} "
             f"{score['reproduced']:>7d} / {score['groups']:<3d} {c['fit']['reproduced']:9d} "
             f"{c['seconds']:5.0f}  {', '.join(off)}"
         )
     wide = results["the bound's wider box"]["fit"]
     print(f"the wider box's full fit: {json.dumps(wide['parameters'])}")
     print(f"  on bounds: {wide['on_bound']}")
-    # A fold's solver path may differ in the last digits from the record's worker process.
+    # A refit agrees with the record to about 1e-6 in a fold's error, not to the last bit.
     difference = results["as shipped"]["score"]["mean_error"] - recorded["mean_error"]
     same = abs(difference) < 1e-5
     print(
         f"as shipped against the record: {recorded['mean_error']:.6f} recorded, difference "
         f"{difference:.1e}: {'the same' if same else 'DIFFERENT, the record is stale'}"
     )
+    print(f"{time.perf_counter() - start:.0f} s in all, {args.workers} worker(s)")
     if not same:
         raise SystemExit(1)
 

@@ -211,11 +211,19 @@ def test_bad_objective_and_bounds_are_refused(model):
         calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER, objective="median")
     with pytest.raises(ValueError, match="bounds of foot.length .*0.04, 0.03"):
         calibration.fit_parameters(model, {"foot.length": (0.04, 0.03)}, PAPER)
-    for loss, objective in (("median", "least_squares"), ("cauchy", "minimax")):
-        with pytest.raises(ValueError, match=f"loss must be one of .*got '{loss}' with"):
+    refusals = [
+        ("median", "least_squares", r"loss must be one of linear, .* \(got 'median'\)"),
+        ("cauchy", "minimax", "loss 'cauchy' needs the least_squares objective alone"),
+    ]
+    for loss, objective, message in refusals:
+        with pytest.raises(ValueError, match=message):
             calibration.fit_parameters(
                 model, {"foot.length": (0.03, 0.04)}, PAPER, objective=objective, loss=loss
             )
+        with pytest.raises(ValueError, match=message):  # before any fit
+            crossval.cross_validate(model, read_spec(), objectives=(objective,), loss=loss)
+    with pytest.raises(ValueError, match="bound must be True or False .*'yes'"):
+        crossval.cross_validate(model, read_spec(), bound="yes")
     name = calibration.TARGETS[0].name
     with pytest.raises(ValueError, match=f"target {name} must be finite and non-zero"):
         calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER | {name: 0.0})
@@ -312,6 +320,17 @@ def test_cross_validation_fits_with_the_loss_and_box_it_is_given(model):
     held = candidate["out_of_sample"]["T6"]["parameters"]
     assert set(held) == set(spec.bounds(bound=True)) and "body.mass" in held
     assert held == pytest.approx(alone.parameters, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_cross_validation_workers_start_after_the_kernel_has_run(model):
+    """A process that has run the threaded kernel cannot fork its workers (GNU OpenMP):
+    they are spawned, and give the serial run's candidates."""
+    model.simulate(np.full(1024, 0.5), np.full(1024, 30.0))  # threaded: many strokes
+    kwargs = dict(target_sets=("paper",), objectives=("least_squares",), folds=["T6"])
+    kwargs |= dict(readings=["decisions", "body_velocity"], starts=1, draws=16)
+    both = crossval.cross_validate(model, read_spec(), workers=2, **kwargs)
+    assert both["candidates"] == crossval.cross_validate(model, read_spec(), **kwargs)["candidates"]
 
 
 def test_shipped_config_is_the_recorded_cross_validation_winner(model):

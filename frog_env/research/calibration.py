@@ -217,15 +217,12 @@ def fit_parameters(
     best `starts`): to `targets` (observable -> value) by relative residuals, or to the
     published `numbers` by their distances in tolerance units. `sobol`, `residuals`: an
     earlier Sobol stage of the same residual function, to reuse (cross-validation);
-    `loss`: least squares' loss (`solvers.LOSSES`: a robust one weighs the residuals far
-    beyond one unit less than their squares)."""
+    `loss`: least squares' loss (`solvers.LOSSES`), whose scale is 1: a robust one weighs
+    residuals beyond one tolerance unit (`numbers`) less than their squares, and relative
+    residuals (`targets`) only beyond 100 %, where it is all but r^2."""
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)} (got {objective!r})")
-    if loss not in solvers.LOSSES or (loss != "linear" and objective != "least_squares"):
-        raise ValueError(
-            f"loss must be one of {', '.join(solvers.LOSSES)}, and 'linear' but for least "
-            f"squares (got {loss!r} with {objective})"
-        )
+    check_loss(loss, [objective])
     overrides = overrides or {}
     keys, low, high = _unit_box(bounds)
     if residuals is None:
@@ -265,6 +262,17 @@ def fit_parameters(
         targets=label if numbers is not None else "paper",
         residuals=dict(zip(names, r.tolist(), strict=True)),
     )
+
+
+def check_loss(loss: str, objectives: Sequence[str]) -> None:
+    """A one-line error unless `loss` is one of `solvers.LOSSES`, robust ones with least
+    squares alone."""
+    if loss not in solvers.LOSSES:
+        raise ValueError(f"loss must be one of {', '.join(solvers.LOSSES)} (got {loss!r})")
+    if loss != "linear" and set(objectives) != {"least_squares"}:
+        raise ValueError(
+            f"loss {loss!r} needs the least_squares objective alone (got {', '.join(objectives)})"
+        )
 
 
 def comparable_numbers(exclude: Sequence[str] = ()) -> tuple[published.PublishedNumber, ...]:

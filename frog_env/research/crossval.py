@@ -191,16 +191,31 @@ def cross_validate(
     every V row without leaving it out); `workers`: processes, each taking one reading and
     target set at a time; `parts`: a folder that keeps each reading and target set's result
     as it is done, and from which a rerun with the same settings takes it; `loss`: least
-    squares' (`solvers.LOSSES`); `bound`: fit over the bound's wider box. Returns the
+    squares' (`calibration.fit_parameters`; a robust one only with least squares alone);
+    `bound`: fit over the bound's wider box. Returns the
     JSON-able record: each candidate's out-of-sample errors, its score, its fit to every
     group, and the winner."""
+    calibration.check_loss(loss, objectives)
+    if not isinstance(bound, bool):
+        raise ValueError(f"bound must be True or False (got {bound!r})")
     start = time.perf_counter()
     readings = list(readings or spec.readings)
     folds = list(folds or groups())
     t_folds = [g for g in folds if g.startswith("T")]
     tasks = [
-        (model, spec, r, t, objectives, t_folds if t == "paper" else folds, starts, samples)
-        + (draws, loss, bound)
+        (
+            model,
+            spec,
+            r,
+            t,
+            objectives,
+            t_folds if t == "paper" else folds,
+            starts,
+            samples,
+            draws,
+            loss,
+            bound,
+        )
         for r, t in itertools.product(readings, target_sets)
     ]
     settings = {"objectives": list(objectives), "folds": folds, "starts": starts}
@@ -208,9 +223,11 @@ def cross_validate(
     done = {i: _part(parts, task, settings) for i, task in enumerate(tasks)}
     todo = [i for i, result in done.items() if result is None]
     if workers > 1:
+        import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(workers) as pool:
+        # Not fork: a process that has run the threaded kernel cannot fork (GNU OpenMP).
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             results = pool.map(_task, [tasks[i] for i in todo])
             parts_done = progress.bar(
                 zip(todo, results, strict=True), total=len(todo), desc="cross-validation"
@@ -233,6 +250,7 @@ def cross_validate(
         "samples": samples,
         "draws": draws,
         "loss": loss,
+        "bound": bound,
         "box": {r: spec.bounds(r, bound=bound) for r in readings},
         "candidates": candidates,
         "winner": {k: best[k] for k in ("targets", "objective", "reading")},

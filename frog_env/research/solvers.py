@@ -57,10 +57,10 @@ def least_squares_unit_box(
     residuals: Residuals, dim: int, starts: int = 4, seed: int = 0, loss: str = "linear"
 ) -> tuple[np.ndarray, float]:
     """Minimise 0.5 sum r_i^2 over [0, 1]^dim from the box's centre and `starts - 1` random
-    points; returns (x, cost). `loss`: one of scipy's robust losses in place of r^2
-    (`LOSSES`), with its scale at 1 (for residuals in tolerance units, the edge of
-    agreement). The '2-point' Jacobian's shifted points go to `residuals` in one batch
-    (`least_squares`' `workers`: a map over them)."""
+    points; returns (x, cost), the cost 0.5 sum rho(r_i^2) of `loss`: one of scipy's
+    (`LOSSES`; "linear", rho(s) = s, is r^2), at scale 1 (for residuals in tolerance units,
+    the edge of agreement). The '2-point' Jacobian's shifted points go to `residuals` in
+    one batch (`least_squares`' `workers`: a map over them)."""
     from scipy.optimize import least_squares
 
     rng = np.random.default_rng(seed)
