@@ -253,33 +253,36 @@ def test_an_unreachable_leg_counts_as_infeasible(model):
     assert abs(z[rows.index("T1")]) < calibration.INFEASIBLE_Z
 
 
-def test_cross_validation_leaves_each_group_out(model):
-    """A fold's fit does not see its group: with T6 left out the minimax fit to six targets
-    is that of six targets alone, and the candidate's score is the mean of its held-out
-    errors, every V row predicted by the fit to all seven."""
+def _t6_left_out(model, objective="minimax", loss="linear", bound=False):
+    """The cross-validation of a fit to the seven targets under the decisions with T6 left
+    out, and the fit to the six others alone with the same settings."""
     spec = read_spec()
+    settings = dict(starts=1, samples=64, objective=objective, loss=loss)
     record = crossval.cross_validate(
         model,
         spec,
         readings=["decisions"],
         target_sets=("paper",),
-        objectives=("minimax",),
+        objectives=(objective,),
         folds=["T6"],
-        starts=1,
-        samples=64,
         draws=16,
+        bound=bound,
+        **{k: v for k, v in settings.items() if k != "objective"},
     )
-    (candidate,) = record["candidates"]
     six = {k: v for k, v in PAPER.items() if not k.startswith("deceleration_pct.half_both")}
+    overrides = spec.readings["decisions"].overrides
     alone = calibration.fit_parameters(
-        model,
-        spec.bounds(),
-        six,
-        overrides=spec.readings["decisions"].overrides,
-        objective="minimax",
-        starts=1,
-        samples=64,
+        model, spec.bounds(bound=bound), six, overrides=overrides, **settings
     )
+    return record, alone
+
+
+def test_cross_validation_leaves_each_group_out(model):
+    """A fold's fit does not see its group: with T6 left out the minimax fit to six targets
+    is that of six targets alone, and the candidate's score is the mean of its held-out
+    errors, every V row predicted by the fit to all seven."""
+    record, alone = _t6_left_out(model)
+    (candidate,) = record["candidates"]
     held = candidate["out_of_sample"]["T6"]
     assert held["parameters"] == pytest.approx(alone.parameters, rel=1e-9)
     assert set(candidate["out_of_sample"]) == {"T6"} | {
@@ -293,32 +296,12 @@ def test_cross_validation_leaves_each_group_out(model):
 def test_cross_validation_fits_with_the_loss_and_box_it_is_given(model):
     """With a robust loss over the bound's wider box, a fold's fit is the fit of its rows
     alone with that loss over that box."""
-    spec = read_spec()
-    record = crossval.cross_validate(
-        model,
-        spec,
-        readings=["decisions"],
-        target_sets=("paper",),
-        objectives=("least_squares",),
-        folds=["T6"],
-        starts=1,
-        draws=16,
-        loss="soft_l1",
-        bound=True,
-    )
-    assert record["box"]["decisions"] == spec.bounds(bound=True) and record["loss"] == "soft_l1"
-    six = {k: v for k, v in PAPER.items() if not k.startswith("deceleration_pct.half_both")}
-    alone = calibration.fit_parameters(
-        model,
-        spec.bounds(bound=True),
-        six,
-        overrides=spec.readings["decisions"].overrides,
-        starts=1,
-        loss="soft_l1",
-    )
+    record, alone = _t6_left_out(model, "least_squares", loss="soft_l1", bound=True)
+    wider = read_spec().bounds(bound=True)
+    assert record["box"]["decisions"] == wider and record["loss"] == "soft_l1"
     (candidate,) = record["candidates"]
     held = candidate["out_of_sample"]["T6"]["parameters"]
-    assert set(held) == set(spec.bounds(bound=True)) and "body.mass" in held
+    assert set(held) == set(wider) and "body.mass" in held
     assert held == pytest.approx(alone.parameters, rel=1e-9)
 
 
