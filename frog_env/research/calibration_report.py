@@ -224,29 +224,26 @@ def most_rows_at_once(bounds: dict, comparable: int, off: Sequence[str] = ()) ->
     apart = [r for r in apart if bounds[r]["with_the_reproduced_rows"]["objective"] > 1.0]
     found = _most_found_text(bounds.get("_most_found"), comparable)
     unrecorded = [r for r in off if r not in bounds]
-    if unrecorded:
-        missing = (
-            f"The record has no bound for {', '.join(unrecorded)}: rerun "
-            "`frogswim calibrate --row-bounds`. "
-        )
-        if not apart:
-            return (
-                f"{missing}Every recorded row still off can be brought within tolerance "
-                f"with the reproduced ones.{found}"
-            )
-        return missing + most_rows_at_once(bounds, comparable)
+    missing = (
+        f"The record has no bound for {', '.join(unrecorded)}: rerun "
+        "`frogswim calibrate --row-bounds`. "
+        if unrecorded
+        else ""
+    )
     if not apart:
+        every = "Every recorded row" if unrecorded else "Every row"
         return (
-            f"Every row still off can be brought within tolerance with the reproduced ones.{found}"
+            f"{missing}{every} still off can be brought within tolerance with the reproduced "
+            f"ones.{found}"
         )
     together = bounds.get("_together")
     if together is not None and together["error"] > 1.0:
         return (
-            f"No reading brings {' or '.join(apart)} within tolerance with the reproduced "
-            f"rows, and none holds {' and '.join(apart)} together (smallest joint error "
-            f"{together['error']:.2f}, {together['closest_reading']}): over the box, by the "
-            f"best fits found, at most {comparable - 2} of the {comparable} comparable rows "
-            f"hold at once.{found}"
+            f"{missing}No reading brings {' or '.join(apart)} within tolerance with the "
+            f"reproduced rows, and none holds {' and '.join(apart)} together (smallest joint "
+            f"error {together['error']:.2f}, {together['closest_reading']}): over the box, by "
+            f"the best fits found, at most {comparable - 2} of the {comparable} comparable "
+            f"rows hold at once.{found}"
         )
     joint = ""
     if together is not None:
@@ -255,9 +252,9 @@ def most_rows_at_once(bounds: dict, comparable: int, off: Sequence[str] = ()) ->
             f"{together['error']:.2f}, under {together['closest_reading']})"
         )
     return (
-        f"No reading brings {' or '.join(apart)} within tolerance with the reproduced rows"
-        f"{joint}: over the box, by the best fits found, at most {comparable - 1} of the "
-        f"{comparable} comparable rows hold at once.{found}"
+        f"{missing}No reading brings {' or '.join(apart)} within tolerance with the "
+        f"reproduced rows{joint}: over the box, by the best fits found, at most "
+        f"{comparable - 1} of the {comparable} comparable rows hold at once.{found}"
     )
 
 

@@ -192,9 +192,8 @@ def cross_validate(
     target set at a time; `parts`: a folder that keeps each reading and target set's result
     as it is done, and from which a rerun with the same settings takes it; `loss`: least
     squares' (`calibration.fit_parameters`; a robust one only with least squares alone);
-    `bound`: fit over the bound's wider box. Returns the
-    JSON-able record: each candidate's out-of-sample errors, its score, its fit to every
-    group, and the winner."""
+    `bound`: fit over the bound's wider box. Returns the JSON-able record: each
+    candidate's out-of-sample errors, its score, its fit to every group, and the winner."""
     calibration.check_loss(loss, objectives)
     if not isinstance(bound, bool):
         raise ValueError(f"bound must be True or False (got {bound!r})")
