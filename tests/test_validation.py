@@ -9,7 +9,6 @@ from sklearn.cross_decomposition import PLSRegression
 
 from frog_env.cli import main
 from frog_env.research import predictions, validation
-from frog_env.research.calibration_spec import read_spec
 from frog_env.research.published import published_rows
 
 
@@ -22,12 +21,10 @@ def _numbers(record):
     return {n["observable"]: n for row in record["rows"] for n in row["numbers"]}
 
 
-def test_rows_recomputed_by_scipy(model):
-    """T5 and V7 from scipy's DOP853 (`simulate_reference`) instead of the RK4 kernel, under
-    the whole-frog COM velocity that the reference solver integrates (docs/model.md's
-    decisions)."""
-    model = model.with_overrides(read_spec().readings["decisions"].overrides)
-    numbers = _numbers(validation.table(model, draws=8))
+def test_rows_recomputed_by_scipy(model, record):
+    """T5 and V7 of the shipped fit's table from scipy's DOP853 (`simulate_reference`, which
+    integrates the configured velocity reading) instead of the RK4 kernel."""
+    numbers = _numbers(record)
     s = model.config.stroke
     rotation = model.simulate_reference(0.0, s.max_rotational_velocity)
     translation = model.simulate_reference(s.max_translational_velocity, 0.0)
