@@ -112,4 +112,9 @@ def test_validate_command_writes_the_table(tmp_path, capsys):
     text = (tmp_path / "validation.md").read_text()
     for row in published_rows():
         assert f"| {row.id} |" in text
+    assert "fitted to every row, so its verdicts are fits" in text  # the shipped fit saw them
+    elsewhere = tmp_path / "other.yaml"
+    elsewhere.write_text("foot:\n  length: 0.035\n")
+    assert main(["validate", "--config", str(elsewhere)]) == 0
+    assert "fitted to every row" not in capsys.readouterr().out  # not a fit of ours
     assert main(["validate", "--out", str(tmp_path / "validation.json")]) == 2

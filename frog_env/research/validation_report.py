@@ -35,11 +35,22 @@ def counts_sentence(counts: dict) -> str:
     )
 
 
+def _fitted_note(record: dict) -> str:
+    """That the shipped fit saw every row (docs/calibration.md); nothing for a --config."""
+    if record["config_file"] is not None:
+        return ""
+    return (
+        " The shipped fit was fitted to every row, so its verdicts are fits, not predictions: "
+        "each row's out-of-sample error is in docs/calibration.md (`frogswim calibrate "
+        "--cross-validate`)."
+    )
+
+
 def validation_text(record: dict) -> str:
     lines = [
         f"Every result the paper prints beside the model ({record['command']}); tolerance "
         f"{record['tolerance']}; z: distance from the paper's claim in tolerance units",
-        f"{'row':<5}{'quantity':<54}{'paper':>14}{'model':>16}{'error':>10}  verdict",
+        f"{'row':<5}{'quantity':<54}{'paper':>14}{'model':>16}{'error':>10}  {'number':<10} row",
     ]
     for row in record["rows"]:
         if not row["numbers"]:
@@ -51,7 +62,9 @@ def validation_text(record: dict) -> str:
                 f"{row['id'] if i == 0 else '':<5}{label:<54}{n['paper_text']:>14}"
                 f"{_value(n['model']):>16}{_error(n):>10}  {n['verdict']:<10} {verdict}"
             )
-    lines.append(counts_sentence(record["counts"]) + f"; {record['seconds']:.1f} s")
+    lines.append(counts_sentence(record["counts"]) + f"; {record['seconds']:.1f} s.")
+    if _fitted_note(record):
+        lines.append(_fitted_note(record).strip())
     return "\n".join(lines)
 
 
@@ -139,7 +152,8 @@ def validation_markdown(record: dict) -> str:
         "",
         f"Produced by `{record['command']}` in {record['seconds']:.1f} s. Tolerance: "
         f"{record['tolerance']}; a bound or a range counts from its edge. A row is "
-        "reproduced when every one of its numbers is (docs/reproduction.md).",
+        "reproduced when every one of its numbers is (docs/reproduction.md)."
+        + _fitted_note(record),
         "",
         "**" + counts_sentence(record["counts"]) + ".**",
         "",
