@@ -18,6 +18,12 @@ MAPS = {  # column -> (title, colour bar: % of the map's maximum, or the value i
     "efficiency": ("Efficiency (COM work / joint work)", True),  # as in the paper's Fig. 8C
     "deceleration_pct": ("Percentage deceleration", False),
 }
+STROKE_TITLES = {  # the paper's Fig. 5 and 6 strokes (sweeps.PAPER_STROKES), in words
+    "pure_rotation": "pure rotation",
+    "half_both": "50 % of both maxima",
+    "pure_translation": "pure translation",
+    "both_maximal": "both maximal",
+}
 RATIOS = ("deceleration_pct", "efficiency")  # 0 / 0 at the stroke without foot motion
 # Fig. 5's colours: translational red, rotational blue; drag-based blue, added mass red.
 THRUST_PANELS = (

@@ -155,7 +155,7 @@ def report_markdown(r: dict) -> str:
     lines += ["", "## The Fig. 5 and 6 strokes (from rest, phase 0)", ""]
     names = list(r["strokes"])
     lines += [
-        "| quantity | " + " | ".join(n.replace("_", " ") for n in names) + " |",
+        "| quantity | " + " | ".join(figures.STROKE_TITLES.get(n, n) for n in names) + " |",
         "| --- |" + " --- |" * len(names),
     ]
     lines += [
@@ -217,7 +217,8 @@ def write_figures(r: dict, out: Path) -> None:
                     title_note=f", work reading {reading}",
                 )
     for name, series in f["series"].items():
-        figures.stroke_series(series, name.replace("_", " "), out / f"stroke_{name}.png")
+        title = figures.STROKE_TITLES.get(name, name)
+        figures.stroke_series(series, title, out / f"stroke_{name}.png")
     if "unavailable" not in r["elasticities"]:
         from .sensitivity import sensitivity_figure
 

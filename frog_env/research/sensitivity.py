@@ -276,6 +276,7 @@ def sensitivity_figure(table: dict[str, Any], path: str | Path) -> None:
     import matplotlib.pyplot as plt
 
     from frog_env.io import atomic_path
+    from frog_env.research.figures import MAPS, STROKE_TITLES
 
     outputs, keys = table["outputs"], list(table["parameters"])
     strokes = list(table["strokes"])
@@ -291,10 +292,10 @@ def sensitivity_figure(table: dict[str, Any], path: str | Path) -> None:
                 y + (j - (len(strokes) - 1) / 2) * height,
                 [np.nan if v is None else v for v in e],
                 height,
-                label=name,
+                label=STROKE_TITLES.get(name, name),
             )
         ax.axvline(0.0, color="k", lw=0.5)
-        ax.set_title(out, fontsize=9)
+        ax.set_title(MAPS.get(out, (out.replace("_", " ").capitalize(),))[0], fontsize=9)
         ax.set_xlabel("d ln y / d ln p", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0].set_yticks(y, keys)
