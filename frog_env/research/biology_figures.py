@@ -22,6 +22,17 @@ PARAMETER_LABELS = {
 FROG = {"color": "orange", "mec": "black"}
 
 
+def _words(label: str) -> str:
+    """An objective's label (`biology.label`) in words, its parameter with its unit."""
+    words = label.replace("_", " ")
+    words = words.replace("(lambda ", "(lambda = ").replace("(cap ", "(cap = ")
+    if "(lambda" in words:
+        return words[:-1] + " m/s per reference joint work)"
+    if "(cap" in words:
+        return words[:-1] + " of the reference peak joint power)"
+    return words
+
+
 def _figure(width: float, height: float):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -69,7 +80,9 @@ def objective_maps(scan: dict, path: Path) -> None:
         _frog_ellipses(ax, scan["frogs"])
         o = x["optimum"]
         ax.plot(o["rot"], o["trans"], "*", color="red", mec="black", ms=12, label="optimum")
-        ax.set_title(f"{x['label']}\noptimum phase {o['phase']:+.2f}", fontsize=8)
+        ax.set_title(
+            f"{_words(x['label'])}\noptimum lag {o['phase']:+.2f} of the stroke", fontsize=8
+        )
         ax.set_xlabel(AXIS_LABELS["rot"], fontsize=8)
         ax.set_ylabel(AXIS_LABELS["trans"], fontsize=8)
         if k == 0:
@@ -99,7 +112,7 @@ def optimum_path(scan: dict, path: Path) -> None:
             ax.set_xscale("log")
             ax.set_ylabel(AXIS_LABELS[axis], fontsize=7)
             if row == 0:
-                ax.set_title(name, fontsize=9)
+                ax.set_title(_words(name), fontsize=9)
                 if col == 0:
                     ax.legend(fontsize=7)
             if row == 2:
@@ -123,7 +136,7 @@ def distance_curves(scan: dict, path: Path) -> None:
         ax.set_xscale("log")
         ax.set_xlabel(PARAMETER_LABELS[fam["parameter"]], fontsize=8)
         ax.set_ylabel("Mahalanobis distance (s.d.)")
-        ax.set_title(name, fontsize=9)
+        ax.set_title(_words(name), fontsize=9)
         ax.legend(fontsize=7)
     _save(fig, path)
 
@@ -152,7 +165,7 @@ def phase_figure(scan: dict, path: Path) -> None:
     )
     ax.set_xticks(
         np.arange(-1, len(shown)),
-        ["frogs"] + [x["label"] for x in shown],
+        ["frogs"] + [_words(x["label"]) for x in shown],
         rotation=30,
         ha="right",
         fontsize=7,
