@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+from scipy.integrate import simpson
 from scipy.optimize import approx_fprime, brentq, least_squares, linprog
 
 from frog_env.cli import main
@@ -456,6 +457,10 @@ def test_full_kick_duration_straightens_the_leg(model):
         assert stroke["rotation_amplitude_deg"] == pytest.approx(
             np.degrees(2 * model.config.stroke.duration * stroke["rot"] / np.pi)
         )
+        # The turn is the integral of the simulated foot's angular velocity over the stroke.
+        res = model.simulate(stroke["trans"], stroke["rot"], series=True, work=False)
+        turn = np.degrees(simpson(res.foot_rotational_velocity, x=res.t))
+        assert stroke["rotation_in_stroke_deg"] == pytest.approx(turn, rel=1e-6)
 
 
 def test_config_differences_and_parameters_on_bounds(model):

@@ -25,8 +25,9 @@ foot:
   drag_coefficient: 2.0        # C_D of a flat plate, top of the paper's 1.1-2.0 range
 
 stroke:
-  # Calibrated (the shipped fit): 48.0 ms. At V_t,max the foot travels A_t = 2 t V_t / pi
-  # = 2.4 cm aft, and at W_r,max it turns A_r = 2 t W_r / pi = 105 deg.
+  # Calibrated (the shipped fit): 48.0 ms. At V_t,max the amplitude A_t = 2 t V_t / pi is
+  # 2.4 cm, and at W_r,max A_r = 2 t W_r / pi is 105 deg; within the stroke the foot
+  # travels and turns tanh(pi/2) = 0.92 of them, 2.2 cm aft and 96 deg.
   duration: 0.0480082
   max_translational_velocity: 0.8   # V_t,max, the largest measured in live frogs (docs/model.md §2.6)
   max_rotational_velocity: 60.0     # W_r,max, likewise

@@ -291,13 +291,15 @@ def kinematics_markdown(k: dict) -> list[str]:
         "amplitude, so these are what the fit implies, with no measured value beside them.",
         "",
         "| stroke | V_t (m/s) | W_r (rad/s) | ankle travel (cm) | leg extension at the end "
-        "| foot rotation amplitude (deg) | duration a full kick would take (ms) |",
+        "| foot's turn in the stroke, of its amplitude A_r (deg) | duration a full kick "
+        "would take (ms) |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, s in k["strokes"].items():
         lines.append(
             f"| {name} | {s['trans']:.2f} | {s['rot']:.1f} | {100 * s['ankle_travel_m']:.2f} "
-            f"| {100 * s['extension_at_end']:.0f} % | {s['rotation_amplitude_deg']:.0f} "
+            f"| {100 * s['extension_at_end']:.0f} % | {s['rotation_in_stroke_deg']:.0f} of "
+            f"{s['rotation_amplitude_deg']:.0f} "
             f"| {1e3 * s['duration_for_full_extension_s']:.0f} |"
         )
     return lines
