@@ -10,7 +10,9 @@
 #   paper       the printed value (a [low, high] pair for a range), in `unit`
 #   tolerance   relative: 15 % of the printed value; points: 5 percentage points
 #   words       how the paper's words became the claim, where they are not a number
-# A row whose `reproducible` is false has no numbers, only the reason.
+# A row whose `reproducible` is false has no numbers, only the reason. T1-T7 have no
+# `quote`: the specification's §7 gives their values and conditions, not the paper's
+# sentences (`where` says so).
 
 rows:
   T1:
