@@ -12,7 +12,6 @@ import numpy as np
 
 from .. import progress
 from ..model import FrogModel
-from ..physics import kinematics
 from .calibration import (
     TARGETS,
     fit_parameters,
@@ -255,16 +254,6 @@ def _most_found(model, spec, readings, candidates, kept_rows, first_fits, starts
     return searches[best] | {"rows_by_reading": count}
 
 
-def _turn_in_stroke(rot, duration) -> float:
-    """How far the foot turns over the stroke at phase 0, theta_f(t_ps) - theta_f(0), rad:
-    A_r tanh(pi/2), as the ankle travels A_t tanh(pi/2)."""
-    end, start = (
-        kinematics.foot_rotation(u, 0.0, duration, rot)[0]
-        for u in (kinematics.TANH_HALF_PI, -kinematics.TANH_HALF_PI)
-    )
-    return abs(end - start)
-
-
 def kinematic_plausibility(model: FrogModel) -> dict[str, Any]:
     """What the fitted stroke means for a live Xenopus: how far the leg extends by the end
     of the stroke, the foot's rotation amplitude and the stroke duration, for the sweep's
@@ -289,6 +278,10 @@ def kinematic_plausibility(model: FrogModel) -> dict[str, Any]:
         "ankle_travel_to_full_extension_m": travel_full,
         "strokes": {},
     }
+
+    def angle(trans, rot):
+        return model.leg_pose(trans, rot, 0.0, [0.0, s.duration])["foot_angle"]
+
     for name, (trans, rot) in strokes.items():
         extension = float(model.leg_extension(trans))
         out["strokes"][name] = {
@@ -296,8 +289,9 @@ def kinematic_plausibility(model: FrogModel) -> dict[str, Any]:
             "rot": rot,
             "extension_at_end": extension,
             "ankle_travel_m": float(model.ankle_travel(trans)),
-            "rotation_amplitude_deg": float(np.degrees(kinematics.amplitude(rot, s.duration))),
-            "rotation_in_stroke_deg": float(np.degrees(_turn_in_stroke(rot, s.duration))),
+            "rotation_amplitude_deg": float(np.degrees(2.0 * s.duration * rot / np.pi)),
+            # theta_f(t_ps) - theta_f(0) at phase 0: A_r tanh(pi/2), as the ankle's A_t
+            "rotation_in_stroke_deg": float(np.degrees(np.ptp(angle(trans, rot)))),
             # t_ps for which the ankle's travel A_t tanh(pi/2) = 2 t V tanh(pi/2) / pi
             # reaches a straight leg at this stroke's V_t
             "duration_for_full_extension_s": float(
