@@ -6,8 +6,8 @@ import math
 import pytest
 
 from frog_env.config import ConfigError
-from frog_env.research import published
-from frog_env.research.predictions import OBSERVABLES
+from frog_env.research import calibration, published, validation
+from frog_env.research.predictions import OBSERVABLES, predict
 
 
 def test_every_row_of_the_specification_is_there():
@@ -24,6 +24,31 @@ def test_every_row_of_the_specification_is_there():
     assert paper["peak_thrust.pure_rotation"] == 0.83
     assert paper["glide_velocity_pct_of_max.pure_rotation"] == 44.0
     assert paper["frogs.impulse_translational"] == (-7.0, 4.1)
+
+
+def test_a_number_that_repeats_others_is_their_ratio_and_is_judged_not_fitted(model):
+    """T2 and T3 print each velocity twice, in m/s and as % of T1's maximum: the share is
+    the ratio of the rows it names, in the file (to the printed digit) and in the model.
+    The seven calibration targets and the numbers a fit takes leave it out; the rows are
+    still judged by it."""
+    rows = {row.id: row for row in published.published_rows()}
+    repeated = [n for row in rows.values() for n in row.numbers if n.repeats]
+    assert {n.row for n in repeated} == {"T2", "T3"}
+    values = predict(model, map_n=9, draws=20)
+    for n in repeated:
+        maximum, velocity = (rows[r].numbers[0] for r in n.repeats)
+        assert maximum.observable == "peak_velocity.both_maximal"
+        assert abs(n.paper - 100.0 * velocity.paper / maximum.paper) < 1.0
+        ratio = 100.0 * values[velocity.observable] / values[maximum.observable]
+        assert values[n.observable] == pytest.approx(ratio, rel=1e-9)
+    assert [t.row for t in calibration.TARGETS] == [f"T{i}" for i in range(1, 8)]
+    fitted = set(calibration.comparable_numbers())
+    assert fitted.isdisjoint(repeated)
+    assert set(calibration.comparable_numbers(repeats=True)) == fitted | set(repeated)
+    entries = {r["id"]: r for r in validation.table(model, draws=20, map_n=9)["rows"]}
+    for row in ("T2", "T3"):
+        worst = max(abs(n.z(values[n.observable])) for n in rows[row].numbers)
+        assert entries[row]["error"] == pytest.approx(worst, rel=1e-12)
 
 
 def _number(**kwargs):
@@ -83,6 +108,16 @@ ROW = "rows:\n  T1:\n    quantity: q\n    numbers:\n"
             ROW + "      - {observable: frogs.peak_velocity, claim: range, paper: [2, 1],"
             " unit: m/s, tolerance: relative}\n",
             "rows.T1.numbers[0].paper must be [low, high] with low < high (got [2, 1])",
+        ),
+        (
+            ROW + "      - {observable: peak_velocity.pure_rotation, claim: value, paper: 1,"
+            " unit: m/s, tolerance: relative, repeats: [T9]}\n",
+            "rows.T1.numbers[0].repeats: no row 'T9'",
+        ),
+        (
+            ROW + "      - {observable: peak_velocity.pure_rotation, claim: value, paper: 1,"
+            " unit: m/s, tolerance: relative, repeats: T1}\n",
+            "rows.T1.numbers[0].repeats must be a list of row ids (got 'T1')",
         ),
         (
             "rows:\n  V13:\n    quantity: q\n    reproducible: false\n",

@@ -10,6 +10,9 @@
 #   paper       the printed value (a [low, high] pair for a range), in `unit`
 #   tolerance   relative: 15 % of the printed value; points: 5 percentage points
 #   words       how the paper's words became the claim, where they are not a number
+#   repeats     the rows whose printed numbers this one follows from (T2's 45 % of max is
+#               its 0.54 m/s over T1's 1.2 m/s): judged like any other, but not fitted, as
+#               fitting it would count those numbers twice
 # A row whose `reproducible` is false has no numbers, only the reason. T1-T7 have no
 # `quote`: the specification's §7 gives their values and conditions, not the paper's
 # sentences (`where` says so).
@@ -21,15 +24,19 @@ rows:
     numbers:
       - {observable: peak_velocity.both_maximal, claim: value, paper: 1.2, unit: m/s, tolerance: relative}
   T2:
-    quantity: peak stroke velocity, pure rotation (V_t = 0, W_r = 60 rad/s)
+    quantity: peak stroke velocity, pure rotation (V_t = 0, W_r = 60 rad/s), and its % of the map's maximum
     where: the paper's sweep (docs/model.md §7)
     numbers:
       - {observable: peak_velocity.pure_rotation, claim: value, paper: 0.54, unit: m/s, tolerance: relative}
+      - {observable: peak_velocity_pct_of_max.pure_rotation, claim: value, paper: 45.0, unit: "%", tolerance: points,
+         repeats: [T1, T2], words: "the paper's own share, printed beside the velocity: 0.54 / 1.2 m/s"}
   T3:
-    quantity: peak stroke velocity, pure translation (V_t = 0.8 m/s, W_r = 0)
+    quantity: peak stroke velocity, pure translation (V_t = 0.8 m/s, W_r = 0), and its % of the map's maximum
     where: the paper's sweep (docs/model.md §7)
     numbers:
       - {observable: peak_velocity.pure_translation, claim: value, paper: 0.38, unit: m/s, tolerance: relative}
+      - {observable: peak_velocity_pct_of_max.pure_translation, claim: value, paper: 31.0, unit: "%", tolerance: points,
+         repeats: [T1, T3], words: "the paper's own share, printed beside the velocity: 0.38 / 1.2 m/s (31.7 %, printed 31)"}
   T4:
     quantity: peak stroke velocity at 50 % of both maxima, % of the map's maximum
     where: the paper's sweep (docs/model.md §7)

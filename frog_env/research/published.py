@@ -20,7 +20,7 @@ POINTS_TOLERANCE = 5.0  # percentage points
 CLAIMS = ("value", "at_least", "at_most", "range")
 TOLERANCES = ("relative", "points")
 ROW_KEYS = {"quantity", "where", "quote", "numbers", "reproducible", "reason"}
-NUMBER_KEYS = {"observable", "claim", "paper", "unit", "tolerance", "words"}
+NUMBER_KEYS = {"observable", "claim", "paper", "unit", "tolerance", "words", "repeats"}
 
 
 @dataclass(frozen=True)
@@ -34,10 +34,17 @@ class PublishedNumber:
     unit: str
     tolerance: str
     words: str = ""
+    repeats: tuple[str, ...] = ()  # the rows whose printed numbers it follows from
 
     @property
     def id(self) -> str:
         return f"{self.row}:{self.observable}"
+
+    @property
+    def fitted(self) -> bool:
+        """Whether a calibration fits it: a number that repeats others (T2's 45 % is its
+        0.54 m/s over T1's 1.2 m/s) is judged but not fitted, or it would count them twice."""
+        return not self.repeats
 
     def scale(self, end: float | None = None) -> float:
         """One tolerance unit, in the number's unit: 15 % of the printed value (of `end` for
@@ -140,7 +147,14 @@ def _number(entry, row: str, where: str, observables) -> PublishedNumber:
         unit=_text(entry, "unit", where),
         tolerance=tolerance,
         words=_text(entry, "words", where, required=False),
+        repeats=_row_ids(entry.get("repeats", []), f"{where}.repeats"),
     )
+
+
+def _row_ids(value, where: str) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ConfigError(f"{where} must be a list of row ids (got {value!r})")
+    return tuple(value)
 
 
 def read_published(path: str | Path, observables=None) -> tuple[PublishedRow, ...]:
@@ -173,6 +187,10 @@ def read_published(path: str | Path, observables=None) -> tuple[PublishedRow, ..
         )
         if len({n.observable for n in parsed}) != len(parsed):
             raise ConfigError(f"{where}.numbers: an observable is listed twice")
+        for i, n in enumerate(parsed):
+            unknown = [r for r in n.repeats if r not in rows]
+            if unknown:
+                raise ConfigError(f"{where}.numbers[{i}].repeats: no row {unknown[0]!r}")
         out.append(
             PublishedRow(
                 id=str(row_id),
