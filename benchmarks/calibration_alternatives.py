@@ -7,7 +7,9 @@ is cross-validated as it ships and with one thing changed:
   unit: they weigh the rows that no setting reaches with the rest (V4 and V12,
   docs/calibration.md) less than their squares, so those rows pull the others less;
 - the bound's wider box: body mass, the foot's and the body's drag coefficients and the
-  body's added-mass coefficient free as well as the five morphological values.
+  body's added-mass coefficient free as well as the five morphological values;
+- the numbers that repeat others fitted too (T2 and T3's shares of the map's maximum,
+  frog_env/data/published.yaml's `repeats`), which the shipped fit only judges.
 
 The run as shipped must give the shipped record's score (frog_env/data/calibration_fits.json):
 it is the check that the variants are measured alike.
@@ -31,6 +33,7 @@ VARIANTS = {
     "robust loss soft_l1": {"loss": "soft_l1", "bound": False},
     "robust loss cauchy": {"loss": "cauchy", "bound": False},
     "the bound's wider box": {"loss": "linear", "bound": True},
+    "the repeated shares fitted": {"loss": "linear", "bound": False, "fit_repeats": True},
 }
 
 
@@ -76,14 +79,14 @@ def main() -> None:
         results = dict(zip(VARIANTS, pool.map(candidate, VARIANTS), strict=True))
     print(f"{name}, leave-one-row-out (errors in tolerance units; 1 = the edge of agreement)")
     print(
-        f"{'variant':24s} {'mean error':>10s} {'RMS':>6s} {'out of sample':>13s} "
+        f"{'variant':27s} {'mean error':>10s} {'RMS':>6s} {'out of sample':>13s} "
         f"{'in sample':>9s} {'s':>5s}  off out of sample"
     )
     for variant, c in results.items():
         score = c["score"]
         off = [f"{g} {e['error']:.2f}" for g, e in c["out_of_sample"].items() if e["error"] > 1]
         print(
-            f"{variant:24s} {score['mean_error']:10.3f} {score['rms_error']:6.3f} "
+            f"{variant:27s} {score['mean_error']:10.3f} {score['rms_error']:6.3f} "
             f"{score['reproduced']:>7d} / {score['groups']:<3d} {c['fit']['reproduced']:9d} "
             f"{c['seconds']:5.0f}  {', '.join(off)}"
         )

@@ -225,6 +225,8 @@ def test_bad_objective_and_bounds_are_refused(model):
             crossval.cross_validate(model, read_spec(), objectives=(objective,), loss=loss)
     with pytest.raises(ValueError, match="bound must be True or False .*'yes'"):
         crossval.cross_validate(model, read_spec(), bound="yes")
+    with pytest.raises(ValueError, match="fit_repeats must be True or False .*1"):
+        crossval.cross_validate(model, read_spec(), fit_repeats=1)
     name = calibration.TARGETS[0].name
     with pytest.raises(ValueError, match=f"target {name} must be finite and non-zero"):
         calibration.fit_parameters(model, {"foot.length": (0.03, 0.04)}, PAPER | {name: 0.0})

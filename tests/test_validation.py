@@ -112,7 +112,8 @@ def test_validate_command_writes_the_table(tmp_path, capsys):
     text = (tmp_path / "validation.md").read_text()
     for row in published_rows():
         assert f"| {row.id} |" in text
-    assert "fitted to every row, so its verdicts are fits" in text  # the shipped fit saw them
+    assert "fitted to every row (every number but T2 and T3's that repeat others)" in text
+    assert "`peak_velocity_pct_of_max.pure_translation` (follows from T1 and T3" in text
     elsewhere = tmp_path / "other.yaml"
     elsewhere.write_text("foot:\n  length: 0.035\n")
     assert main(["validate", "--config", str(elsewhere)]) == 0

@@ -46,6 +46,7 @@ TARGETS = tuple(
     for row in published.published_rows()
     if row.section == "7"
     for n in row.numbers
+    if n.fitted
 )
 
 
@@ -275,10 +276,18 @@ def check_loss(loss: str, objectives: Sequence[str]) -> None:
         )
 
 
-def comparable_numbers(exclude: Sequence[str] = ()) -> tuple[published.PublishedNumber, ...]:
-    """Every published number of a reproducible row, less the rows `exclude`."""
+def comparable_numbers(
+    exclude: Sequence[str] = (), repeats: bool = False
+) -> tuple[published.PublishedNumber, ...]:
+    """Every published number of a reproducible row that a fit takes, less the rows
+    `exclude`: the numbers that repeat others (`PublishedNumber.repeats`) only with
+    `repeats`."""
     return tuple(
-        n for row in published.published_rows() if row.id not in exclude for n in row.numbers
+        n
+        for row in published.published_rows()
+        if row.id not in exclude
+        for n in row.numbers
+        if repeats or n.fitted
     )
 
 

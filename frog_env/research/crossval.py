@@ -72,6 +72,7 @@ def _family(
     draws: int,
     loss: str,
     bound: bool,
+    fit_repeats: bool,
     tick,
 ) -> list[dict[str, Any]]:
     """Every candidate of one reading and target set: its fold fits and its full fit."""
@@ -83,7 +84,7 @@ def _family(
             model, box, calibration.paper_targets(), None, entry.overrides
         )
     else:
-        numbers = calibration.comparable_numbers()
+        numbers = calibration.comparable_numbers(repeats=fit_repeats)
         rows = [n.row for n in numbers]
         fn = calibration.residual_function(model, box, None, numbers, entry.overrides)
     rows = np.array(rows)
@@ -116,7 +117,7 @@ def _family(
                 fit = calibration.fit_parameters(
                     model,
                     box,
-                    numbers=calibration.comparable_numbers([fold]),
+                    numbers=calibration.comparable_numbers([fold], repeats=fit_repeats),
                     label="all",
                     **kwargs,
                 )
@@ -185,6 +186,7 @@ def cross_validate(
     parts: str | Path | None = None,
     loss: str = "linear",
     bound: bool = False,
+    fit_repeats: bool = False,
 ) -> dict[str, Any]:
     """Leave-one-group-out cross-validation of every candidate (targets x objective x
     reading); `folds`: the groups left out in turn (default: all of them; a §7 fit predicts
@@ -192,11 +194,14 @@ def cross_validate(
     target set at a time; `parts`: a folder that keeps each reading and target set's result
     as it is done, and from which a rerun with the same settings takes it; `loss`: least
     squares' (`calibration.fit_parameters`; a robust one only with least squares alone);
-    `bound`: fit over the bound's wider box. Returns the JSON-able record: each
-    candidate's out-of-sample errors, its score, its fit to every group, and the winner."""
+    `bound`: fit over the bound's wider box; `fit_repeats`: the fits to every number take
+    the numbers that repeat others too (published.yaml's `repeats`). Returns the JSON-able
+    record: each candidate's out-of-sample errors, its score, its fit to every group, and
+    the winner."""
     calibration.check_loss(loss, objectives)
-    if not isinstance(bound, bool):
-        raise ValueError(f"bound must be True or False (got {bound!r})")
+    for name, flag in (("bound", bound), ("fit_repeats", fit_repeats)):
+        if not isinstance(flag, bool):
+            raise ValueError(f"{name} must be True or False (got {flag!r})")
     start = time.perf_counter()
     readings = list(readings or spec.readings)
     folds = list(folds or groups())
@@ -214,11 +219,13 @@ def cross_validate(
             draws,
             loss,
             bound,
+            fit_repeats,
         )
         for r, t in itertools.product(readings, target_sets)
     ]
     settings = {"objectives": list(objectives), "folds": folds, "starts": starts}
     settings |= {"samples": samples, "draws": draws, "loss": loss, "bound": bound}
+    settings |= {"fit_repeats": fit_repeats}
     done = {i: _part(parts, task, settings) for i, task in enumerate(tasks)}
     todo = [i for i, result in done.items() if result is None]
     if workers > 1:
@@ -250,6 +257,7 @@ def cross_validate(
         "draws": draws,
         "loss": loss,
         "bound": bound,
+        "fit_repeats": fit_repeats,
         "box": {r: spec.bounds(r, bound=bound) for r in readings},
         "candidates": candidates,
         "winner": {k: best[k] for k in ("targets", "objective", "reading")},

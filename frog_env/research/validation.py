@@ -70,6 +70,7 @@ def number_entry(number, value) -> dict[str, Any]:
         "unit": number.unit,
         "tolerance": number.tolerance_text(),
         "words": number.words,
+        "repeats": list(number.repeats),  # not fitted: it follows from these rows' numbers
         "model": model,
         "error": error,  # points, or % of the printed value
         "z": z,

@@ -39,10 +39,12 @@ def _fitted_note(record: dict) -> str:
     """That the shipped fit saw every row (docs/calibration.md); nothing for a --config."""
     if record["config_file"] is not None:
         return ""
+    repeating = [r["id"] for r in record["rows"] if any(n["repeats"] for n in r["numbers"])]
+    but = f" but {' and '.join(repeating)}'s that repeat others" if repeating else ""
     return (
-        " The shipped fit was fitted to every row, so its verdicts are fits, not predictions: "
-        "each row's out-of-sample error is in docs/calibration.md (`frogswim calibrate "
-        "--cross-validate`)."
+        f" The shipped fit was fitted to every row (every number{but}), so its verdicts are"
+        " fits, not predictions: each row's out-of-sample error is in docs/calibration.md"
+        " (`frogswim calibrate --cross-validate`)."
     )
 
 
@@ -84,6 +86,8 @@ def table_markdown(record: dict) -> list[str]:
             what = row["quantity"] if i == 0 else ""
             if len(row["numbers"]) > 1:
                 what += ("<br>" if what else "") + f"`{n['observable']}`"
+            if n["repeats"]:
+                what += f" (follows from {' and '.join(n['repeats'])}: judged, not fitted)"
             verdict = f"**{row['verdict']}**" if i == 0 else ""
             lines.append(
                 f"| {row['id'] if i == 0 else ''} | {what} | {n['paper_text']}{_unit(n)} "
