@@ -13,15 +13,15 @@ shipped:
   targets: all
   objective: least_squares
   reading: body_velocity
-  score: {mean_error: 0.841, rms_error: 1.118, reproduced: 13, groups: 20}
+  score: {mean_error: 0.900, rms_error: 1.153, reproduced: 12, groups: 20}
   reason: >-
     Least squares to every published number under the body-point velocity reading predicts
-    the rows it did not see best of the 32 candidates: mean out-of-sample error 0.841
-    tolerance units and 13 of 20 rows reproduced out of sample, against 1.044 and 10 for
-    least squares to the seven targets under the same reading, and 1.109 and 11 for least
+    the rows it did not see best of the 32 candidates: mean out-of-sample error 0.900
+    tolerance units and 12 of 20 rows reproduced out of sample, against 1.099 and 10 for
+    least squares to the seven targets under the same reading, and 1.113 and 10 for least
     squares to every number under docs/model.md's decisions (minimax to the seven targets
     under the decisions: 1.417 and 8). Under the whole-frog COM velocity no fit meets both
-    the pure-translation stroke (T3) and the share of rotation in peak velocity (V8) out of
+    pure translation's velocity (T3) and the share of rotation in peak velocity (V8) out of
     sample (least squares to every number: 1.16 and 1.23 tolerance units); under the
     body-point velocity it meets both (0.08 and 0.82). Minimax does worse out of sample than
     least squares for 12 of the 16 target sets and readings: it spends the fit on the rows
