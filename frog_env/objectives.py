@@ -27,6 +27,24 @@ OBJECTIVES = {
     "above the cap (m/s)",
 }
 
+# The unit of each objective's value, for figures and tables (efficiency is a ratio of works).
+UNITS = {
+    "peak_velocity": "m/s",
+    "glide_velocity": "m/s",
+    "distance": "m",
+    "efficiency": "COM work / joint work",
+    "cost_peak_velocity": "m/s",
+    "cost_glide_velocity": "m/s",
+    "economy": "m/J",
+    "power_limited_peak_velocity": "m/s",
+}
+
+
+def quantity_label(name: str, unit: str) -> str:
+    """A code name in words with its unit, for a figure: 'peak velocity (m/s)'."""
+    return f"{name.replace('_', ' ')} ({unit})"
+
+
 # Exponent of the power-cap penalty. The best speed within a cap grows as about cap^0.25-0.5
 # (docs/biology.md), so any exponent above 1 leaves no optimum above the cap in the continuum;
 # 8 also beats a grid's coarseness (at 4, a stroke 0.5 % over the cap wins on 17 x 17 x 7;

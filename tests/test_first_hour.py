@@ -2,14 +2,18 @@
 errors that say why, a fast refusal of a missing run, an animation that shows the frog swim,
 a learning curve."""
 
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import frog_env
 from frog_env.cli import main
+
+CONFIGS = Path(frog_env.__file__).parent / "configs"
 
 
 def _python(code: str) -> str:
@@ -122,6 +126,18 @@ def test_learning_curve_from_evaluations(tmp_path):
     np.savez(tmp_path / "evaluations.npz", timesteps=timesteps, results=results * np.nan)
     with pytest.raises(ValueError, match="evaluations.npz: the logged evaluations are not all"):
         learning_curve(tmp_path)
+
+
+def test_learning_curve_labels_the_return_in_its_rewards_unit(tmp_path):
+    """The return is in the unit of the run's reward: efficiency's is a ratio of works,
+    and a run whose env_kwargs name no reward has FrogSwim-v0's default, peak velocity."""
+    from frog_env.agents.curves import return_label
+
+    shutil.copy(CONFIGS / "ppo_efficiency.yaml", tmp_path / "config.yaml")
+    assert return_label(tmp_path).endswith("efficiency (COM work / joint work)")
+    text = (CONFIGS / "ppo_efficiency.yaml").read_text().replace("reward: efficiency", "")
+    (tmp_path / "config.yaml").write_text(text)
+    assert return_label(tmp_path).endswith("peak velocity (m/s)")
 
 
 @pytest.mark.slow

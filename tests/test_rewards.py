@@ -177,7 +177,7 @@ def test_episode_returns_take_a_glide_only_with_the_glide_action():
 
 ADDED_REWARD = '''
 
-@reward
+@reward(unit="m/s")
 def half_peak_velocity(s, terms):
     """Half the largest body velocity in the stroke, m/s."""
     return 0.5 * s.peak_velocity
@@ -234,3 +234,22 @@ def test_the_manual_names_every_registered_reward():
     section = FrogSwimEnv.__doc__.split("## Rewards")[1].split("## Starting State")[0]
     named = set(re.findall(r'`"(\w+)"`', section))
     assert named == set(REWARDS)
+
+
+def test_every_reward_has_the_unit_its_formula_documents():
+    """A reward's figure label is its name in words and the unit its formula's docstring
+    states (efficiency: a ratio of works); the objectives' units agree with their listing."""
+    from frog_env import objectives
+    from frog_env.env.rewards import REWARDS, reward_label
+
+    for name, entry in REWARDS.items():
+        doc = getattr(entry.formula, "py_func", entry.formula).__doc__
+        if name == "efficiency":
+            assert entry.unit == "COM work / joint work" and "over the joint work" in doc
+        else:
+            assert f", {entry.unit}" in doc, (name, entry.unit)
+        assert reward_label(name) == f"{name.replace('_', ' ')} ({entry.unit})"
+        assert "_" not in reward_label(name)
+    for name, description in objectives.OBJECTIVES.items():
+        unit = objectives.UNITS[name]
+        assert description.startswith(unit) if name == "efficiency" else f"({unit})" in description

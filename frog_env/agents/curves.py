@@ -10,7 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
+from frog_env.env.options import EnvOptions
+from frog_env.env.rewards import reward_label
 from frog_env.io import atomic_path
+
+from .run_folder import CONFIG, saved_config
 
 FILE = "learning_curve.png"
 
@@ -24,6 +28,16 @@ def evaluation_returns(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if not (np.isfinite(timesteps).all() and np.isfinite(returns).all()):
         raise ValueError(f"{path}: the logged evaluations are not all finite")
     return timesteps, returns
+
+
+def return_label(run_dir: str | Path) -> str:
+    """The curve's y label: the return in its reward's words and unit, from the run's
+    config (FrogSwim-v0's default reward where its env_kwargs name none)."""
+    run = Path(run_dir)
+    if not (run / CONFIG).exists():
+        return "episode return (deterministic policy)"
+    reward = EnvOptions.of(saved_config(run).get("env_kwargs") or {}).reward
+    return f"episode return, deterministic policy: {reward_label(reward)}"
 
 
 def learning_curve(run_dir: str | Path, title: str | None = None) -> Path | None:
@@ -47,7 +61,7 @@ def learning_curve(run_dir: str | Path, title: str | None = None) -> Path | None
     )
     ax.plot(timesteps, returns.mean(axis=1), "o-", ms=3, label="mean evaluation return")
     ax.set_xlabel("timesteps (env steps)")
-    ax.set_ylabel("episode return (deterministic policy)")
+    ax.set_ylabel(return_label(run))
     ax.set_title(title or f"Learning curve of {run}")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(alpha=0.3)

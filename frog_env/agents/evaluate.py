@@ -14,6 +14,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from frog_env.env.rewards import reward_label
 from frog_env.io import atomic_path, write_json, write_text
 from frog_env.research.frogs import live_frogs
 
@@ -87,7 +88,7 @@ def evaluate(run_dir: str | Path, grid=(33, 33, 21), seed: int = 0, optima=None)
     result = {
         "run": str(run),
         "algo": config["algo"],
-        "reward": env_kwargs.get("reward", "peak_velocity"),
+        "reward": task.options.reward,
         "env_kwargs": env_kwargs,
         "strokes_per_episode": task.strokes_per_episode,
         "learned": {
@@ -148,7 +149,7 @@ def strokes_map(task, result: dict, path: Path) -> None:
     ax = fig.add_subplot()
     mesh = ax.pcolormesh(rot[0], trans[:, 0], z, shading="auto", cmap="viridis")
     ax.contour(rot[0], trans[:, 0], z, levels=8, colors="white", linewidths=0.6)
-    fig.colorbar(mesh, ax=ax, label=f"episode return ({result['reward']})")
+    fig.colorbar(mesh, ax=ax, label=f"episode return: {reward_label(result['reward'])}")
     for frog in result["frogs"]:
         ax.plot(frog["rot"], frog["trans"], "o", color="orange", mec="black", ms=7)
         ax.annotate(

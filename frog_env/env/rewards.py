@@ -1,7 +1,8 @@
 """FrogSwim-v0's rewards, one registry: each reward is a formula of the step just taken,
-declared with `@reward` (its name is the function's). Adding a reward is one decorated
-function here, and its line in `FrogSwimEnv`'s Rewards section (tests/test_rewards.py checks
-both): the env's options, its compiled step and the work it needs all read `REWARDS`.
+declared with `@reward` (its name is the function's; its unit, for figures, the objective's
+of that name or `unit=`). Adding a reward is one decorated function here, and its line in
+`FrogSwimEnv`'s Rewards section (tests/test_rewards.py checks both): the env's options, its
+compiled step and the work it needs all read `REWARDS`.
 
 A formula takes the `Step` (what the stroke and its glide did, and the episode's totals
 before it) and the `RewardTerms` (the env's reward options), and returns one float. It is
@@ -50,19 +51,31 @@ class RewardTerms(NamedTuple):
 class Reward(NamedTuple):
     formula: object  # (Step, RewardTerms) -> float, compiled
     work: bool  # needs the leg's inverse dynamics (joint work, power, efficiency)
+    unit: str  # of one step's reward, and so of the return
 
 
 REWARDS: dict[str, Reward] = {}
 
 
-def reward(formula=None, *, work: bool = False):
-    """Register `formula` as the reward of its name (`work`: it reads the leg's work)."""
+def reward(formula=None, *, work: bool = False, unit: str | None = None):
+    """Register `formula` as the reward of its name (`work`: it reads the leg's work; `unit`:
+    its unit, by default the objective's of the same name, `frog_env.objectives.UNITS`)."""
 
     def register(f):
-        REWARDS[f.__name__] = Reward(njit(inline="always")(f), work)
+        own = objectives.UNITS.get(f.__name__) if unit is None else unit
+        if own is None:
+            raise TypeError(
+                f"reward {f.__name__} is no objective: give its unit, @reward(unit=...)"
+            )
+        REWARDS[f.__name__] = Reward(njit(inline="always")(f), work, own)
         return REWARDS[f.__name__].formula
 
     return register if formula is None else register(formula)
+
+
+def reward_label(name: str) -> str:
+    """The reward `name` in words with its unit, for a figure: 'peak velocity (m/s)'."""
+    return objectives.quantity_label(name, REWARDS[name].unit)
 
 
 @njit
@@ -101,7 +114,7 @@ def distance(s, terms):
     return s.swum
 
 
-@reward
+@reward(unit="m/s")
 def target_speed(s, terms):
     """-|v - target_speed|, v the speed handed on to the next stroke, m/s."""
     return -abs(s.end_speed - terms.target_speed)
@@ -135,13 +148,13 @@ def power_limited_peak_velocity(s, terms):
     return _power_limited_speed(s.peak_velocity, s.peak_joint_power, terms.power_cap)
 
 
-@reward
+@reward(unit="m/s")
 def distance_per_time(s, terms):
     """The step's gain in the episode's distance per time, m/s (the return is D / T)."""
     return running_ratio_gain(s.episode_distance, s.episode_time, s.swum, s.time, False)
 
 
-@reward(work=True)
+@reward(work=True, unit="m/J")
 def distance_per_work(s, terms):
     """The step's gain in the episode's distance per joint work, m/J (the return is D / W)."""
     return running_ratio_gain(s.episode_distance, s.episode_joint_work, s.swum, s.joint_work, True)

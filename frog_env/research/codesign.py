@@ -45,7 +45,6 @@ SHAPE_GRID = {"foot_area": (25, 25), "foot_mass": (15, 15, 5)}  # length, share 
 CHUNK = 150_000  # strokes per batched call
 STARTS, CLIMB = 3, 16  # starts and rounds of the pattern search of each design's best stroke
 NEAR = 0.95  # designs reaching this fraction of the optimum are near-optimal
-UNITS = {"distance": "m", "efficiency": "1", "economy": "m/J"}  # the others: m/s
 
 
 def foot_of(length, width, base_share) -> dict[str, np.ndarray]:
@@ -400,8 +399,8 @@ def reward_map(r: dict, path: str | Path) -> None:
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     mesh = ax.pcolormesh(x, y, z, shading="auto", cmap="viridis")
-    unit = UNITS.get(r["reward"], "m/s")
-    fig.colorbar(mesh, ax=ax, label=f"best {r['reward']} over strokes, {unit}")
+    label = objectives.quantity_label(r["reward"], objectives.UNITS[r["reward"]])
+    fig.colorbar(mesh, ax=ax, label=f"best over strokes: {label}")
     level = NEAR * r["optimum"]["reward"]
     if np.nanmin(z) < level < np.nanmax(z):
         ax.contour(x, y, z, levels=[level], colors="white", linewidths=1.0)
