@@ -119,3 +119,25 @@ def test_validate_command_writes_the_table(tmp_path, capsys):
     assert main(["validate", "--config", str(elsewhere)]) == 0
     assert "fitted to every row" not in capsys.readouterr().out  # not a fit of ours
     assert main(["validate", "--out", str(tmp_path / "validation.json")]) == 2
+
+
+def test_validate_text_gives_each_fit_and_each_drag_meaning(capsys):
+    """The plain text, like the report, lists every recorded fit with the rows it leaves off
+    (as its verdicts say) and every meaning of V12's "net drag" with its spread per stroke."""
+    assert main(["validate", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert main(["validate"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    for f in record["fits"]:
+        off = [row for row, verdict in f["verdicts"].items() if verdict == "off"]
+        head = [f["targets"], *f["objective"].split("_"), f["reading"]]
+        (line,) = [ln for ln in lines if ln.split()[: len(head)] == head]
+        assert line.split()[len(head) + 3 :] == off
+        assert int(line.split()[len(head)]) == list(f["verdicts"].values()).count("reproduced")
+    for entry in record["drag_meanings"]["meanings"].values():
+        (line,) = [ln for ln in lines if ln.endswith("  " + entry["description"])]
+        assert [float(v) for v in line.split()[:4]] == pytest.approx(
+            list(entry["cv_pct"].values()), abs=0.005
+        )
+    marked = [ln for ln in lines if ln.startswith("  ") and ln.split()[0].endswith("*")]
+    assert len(marked) == sum(bool(n["repeats"]) for r in record["rows"] for n in r["numbers"])

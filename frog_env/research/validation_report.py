@@ -5,6 +5,8 @@ verdicts (docs/reproduction.md)."""
 
 from __future__ import annotations
 
+import textwrap
+
 
 def _value(v) -> str:
     if v is None:
@@ -49,6 +51,7 @@ def _fitted_note(record: dict) -> str:
 
 
 def validation_text(record: dict) -> str:
+    """The table, then each recorded fit's rows and V12's meanings, in plain text."""
     lines = [
         f"Every result the paper prints beside the model ({record['command']}); tolerance "
         f"{record['tolerance']}; z: distance from the paper's claim in tolerance units",
@@ -56,18 +59,61 @@ def validation_text(record: dict) -> str:
     ]
     for row in record["rows"]:
         if not row["numbers"]:
-            lines.append(f"{row['id']:<5}{row['quantity'][:53]:<54}{'':>40}  {row['verdict']}")
+            lines.append(
+                f"{row['id']:<5}{_short(row['quantity'], 53):<54}{'':>40}  {row['verdict']}"
+            )
         for i, n in enumerate(row["numbers"]):
-            label = row["quantity"][:53] if i == 0 else "  " + n["observable"][:51]
+            label = _short(row["quantity"], 53) if i == 0 else "  " + n["observable"][:50]
+            label += "*" if n["repeats"] else ""
             verdict = row["verdict"] if i == 0 else ""
             lines.append(
                 f"{row['id'] if i == 0 else '':<5}{label:<54}{n['paper_text']:>14}"
                 f"{_value(n['model']):>16}{_error(n):>10}  {n['verdict']:<10} {verdict}"
             )
     lines.append(counts_sentence(record["counts"]) + f"; {record['seconds']:.1f} s.")
+    if any(n["repeats"] for r in record["rows"] for n in r["numbers"]):
+        lines.append("* follows from other rows' printed numbers: judged, not fitted.")
     if _fitted_note(record):
         lines.append(_fitted_note(record).strip())
-    return "\n".join(lines)
+    return "\n".join(lines + _fits_text(record) + _drag_text(record["drag_meanings"]))
+
+
+def _short(text: str, width: int) -> str:
+    return textwrap.shorten(text, width, placeholder=" ...")
+
+
+def _fits_text(record: dict) -> list[str]:
+    """Each recorded fit's count of rows reproduced, and the rows it leaves off."""
+    if not record["fits"]:
+        return []
+    lines = [
+        "",
+        "Under each fit and reading of `frogswim calibrate` (frog_env/data/calibration_fits.json):",
+        f"{'targets':<8}{'objective':<15}{'reading':<23}{'rows':<7}  off",
+    ]
+    for f in record["fits"]:
+        off = [i for i, v in f["verdicts"].items() if v == "off"]
+        lines.append(
+            f"{f['targets']:<8}{f['objective'].replace('_', ' '):<15}{f['reading']:<23}"
+            f"{f['counts']['reproduced']:>2} / {f['counts']['comparable']}  {' '.join(off)}"
+        )
+    return lines
+
+
+def _drag_text(meanings: dict) -> list[str]:
+    """V12's candidate meanings of "net drag": their coefficient of variation per stroke."""
+    d = meanings["draws"]
+    strokes = list(next(iter(meanings["meanings"].values()))["cv_pct"])
+    lines = [
+        "",
+        f'V12\'s "net drag", each candidate meaning: its coefficient of variation (%) over '
+        f"{d['n']} draws of the foot's C_D ~ U({d['low']:g}, {d['high']:g}); the paper: <2 %",
+        "".join(f"{s.replace('_', ' '):>17}" for s in strokes) + "  meaning",
+    ]
+    for entry in meanings["meanings"].values():
+        cells = "".join(f"{entry['cv_pct'][s]:>17.2f}" for s in strokes)
+        lines.append(f"{cells}  {entry['description']}")
+    return lines
 
 
 def table_markdown(record: dict) -> list[str]:
