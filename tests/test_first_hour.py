@@ -114,6 +114,7 @@ def test_learning_curve_from_evaluations(tmp_path):
     from frog_env.agents.curves import evaluation_returns, learning_curve
 
     assert learning_curve(tmp_path) is None  # no evaluations yet: nothing written
+    shutil.copy(CONFIGS / "ppo_peak_velocity.yaml", tmp_path / "config.yaml")
     timesteps = np.array([512, 1024, 1536])
     results = np.array([[0.5, 0.6], [0.8, 0.9], [1.0, 1.0]])
     np.savez(tmp_path / "evaluations.npz", timesteps=timesteps, results=results, ep_lengths=results)
@@ -137,6 +138,9 @@ def test_learning_curve_labels_the_return_in_its_rewards_unit(tmp_path):
     assert return_label(tmp_path).endswith("efficiency (COM work / joint work)")
     text = (CONFIGS / "ppo_efficiency.yaml").read_text().replace("reward: efficiency", "")
     (tmp_path / "config.yaml").write_text(text)
+    assert return_label(tmp_path).endswith("peak velocity (m/s)")
+    rendered = text.replace("strokes: 1", "strokes: 1\n    render_mode: rgb_array")
+    (tmp_path / "config.yaml").write_text(rendered)  # gym.make's own argument, not the env's
     assert return_label(tmp_path).endswith("peak velocity (m/s)")
 
 

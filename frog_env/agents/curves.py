@@ -14,7 +14,7 @@ from frog_env.env.options import EnvOptions
 from frog_env.env.rewards import reward_label
 from frog_env.io import atomic_path
 
-from .run_folder import CONFIG, saved_config
+from .run_folder import saved_config
 
 FILE = "learning_curve.png"
 
@@ -33,10 +33,8 @@ def evaluation_returns(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
 def return_label(run_dir: str | Path) -> str:
     """The curve's y label: the return in its reward's words and unit, from the run's
     config (FrogSwim-v0's default reward where its env_kwargs name none)."""
-    run = Path(run_dir)
-    if not (run / CONFIG).exists():
-        return "episode return (deterministic policy)"
-    reward = EnvOptions.of(saved_config(run).get("env_kwargs") or {}).reward
+    env_kwargs = saved_config(Path(run_dir)).get("env_kwargs") or {}
+    reward = env_kwargs.get("reward", EnvOptions().reward)
     return f"episode return, deterministic policy: {reward_label(reward)}"
 
 
