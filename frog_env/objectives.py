@@ -12,37 +12,46 @@ vector bookkeeping. Parameters (`cost_weight`, `reference_work`, `power_cap`) ar
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-OBJECTIVES = {
-    "peak_velocity": "largest body velocity of the stroke (m/s)",
-    "glide_velocity": "body velocity at the end of the stroke, entering the glide (m/s)",
-    "distance": "body displacement over the stroke (m)",
-    "efficiency": "COM work / joint work (docs/model.md §5)",
-    "cost_peak_velocity": "peak velocity - cost_weight * joint work / reference work (m/s)",
-    "cost_glide_velocity": "glide velocity - cost_weight * joint work / reference work (m/s)",
-    "economy": "distance per joint work (m/J); 0 for a stroke without joint work",
-    "power_limited_peak_velocity": "peak velocity, scaled down by (cap / peak joint power)^8 "
-    "above the cap (m/s)",
-}
 
-# The unit of each objective's value, for figures and tables (efficiency is a ratio of works).
-UNITS = {
-    "peak_velocity": "m/s",
-    "glide_velocity": "m/s",
-    "distance": "m",
-    "efficiency": "COM work / joint work",
-    "cost_peak_velocity": "m/s",
-    "cost_glide_velocity": "m/s",
-    "economy": "m/J",
-    "power_limited_peak_velocity": "m/s",
+class Objective(NamedTuple):
+    """What an objective measures, and the unit of its value (for figures and tables)."""
+
+    meaning: str
+    unit: str
+
+
+OBJECTIVES = {
+    "peak_velocity": Objective("largest body velocity of the stroke", "m/s"),
+    "glide_velocity": Objective(
+        "body velocity at the end of the stroke, entering the glide", "m/s"
+    ),
+    "distance": Objective("body displacement over the stroke", "m"),
+    "efficiency": Objective("COM work over joint work (docs/model.md §5)", "COM work / joint work"),
+    "cost_peak_velocity": Objective(
+        "peak velocity - cost_weight * joint work / reference work", "m/s"
+    ),
+    "cost_glide_velocity": Objective(
+        "glide velocity - cost_weight * joint work / reference work", "m/s"
+    ),
+    "economy": Objective("distance per joint work; 0 for a stroke without joint work", "m/J"),
+    "power_limited_peak_velocity": Objective(
+        "peak velocity, scaled down by (cap / peak joint power)^8 above the cap", "m/s"
+    ),
 }
 
 
 def quantity_label(name: str, unit: str) -> str:
     """A code name in words with its unit, for a figure: 'peak velocity (m/s)'."""
     return f"{name.replace('_', ' ')} ({unit})"
+
+
+def objective_label(name: str) -> str:
+    """The objective `name` in words with its unit: 'economy (m/J)'."""
+    return quantity_label(name, OBJECTIVES[name].unit)
 
 
 # Exponent of the power-cap penalty. The best speed within a cap grows as about cap^0.25-0.5

@@ -238,8 +238,7 @@ def test_the_manual_names_every_registered_reward():
 
 def test_every_reward_has_the_unit_its_formula_documents():
     """A reward's figure label is its name in words and the unit its formula's docstring
-    states (efficiency: a ratio of works); the objectives' units agree with their listing."""
-    from frog_env import objectives
+    states (efficiency: a ratio of works)."""
     from frog_env.env.rewards import REWARDS, reward_label
 
     for name, entry in REWARDS.items():
@@ -247,9 +246,16 @@ def test_every_reward_has_the_unit_its_formula_documents():
         if name == "efficiency":
             assert entry.unit == "COM work / joint work" and "over the joint work" in doc
         else:
-            assert f", {entry.unit}" in doc, (name, entry.unit)
+            assert re.search(rf", {re.escape(entry.unit)}(?![/\w])", doc), (name, entry.unit)
         assert reward_label(name) == f"{name.replace('_', ' ')} ({entry.unit})"
         assert "_" not in reward_label(name)
-    for name, description in objectives.OBJECTIVES.items():
-        unit = objectives.UNITS[name]
-        assert description.startswith(unit) if name == "efficiency" else f"({unit})" in description
+
+
+def test_a_reward_that_is_no_objective_must_give_its_unit():
+    from frog_env.env.rewards import reward
+
+    def half_speed(s, terms):
+        return 0.5 * s.peak_velocity
+
+    with pytest.raises(TypeError, match=r"reward half_speed is no objective: give its unit"):
+        reward(half_speed)

@@ -59,10 +59,11 @@ REWARDS: dict[str, Reward] = {}
 
 def reward(formula=None, *, work: bool = False, unit: str | None = None):
     """Register `formula` as the reward of its name (`work`: it reads the leg's work; `unit`:
-    its unit, by default the objective's of the same name, `frog_env.objectives.UNITS`)."""
+    its unit, by default the objective's of the same name, `frog_env.objectives.OBJECTIVES`)."""
 
     def register(f):
-        own = objectives.UNITS.get(f.__name__) if unit is None else unit
+        objective = objectives.OBJECTIVES.get(f.__name__)
+        own = unit if unit is not None or objective is None else objective.unit
         if own is None:
             raise TypeError(
                 f"reward {f.__name__} is no objective: give its unit, @reward(unit=...)"

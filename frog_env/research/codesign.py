@@ -399,8 +399,8 @@ def reward_map(r: dict, path: str | Path) -> None:
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     mesh = ax.pcolormesh(x, y, z, shading="auto", cmap="viridis")
-    label = objectives.quantity_label(r["reward"], objectives.UNITS[r["reward"]])
-    fig.colorbar(mesh, ax=ax, label=f"best over strokes: {label}")
+    label = f"best over strokes: {objectives.objective_label(r['reward'])}"
+    fig.colorbar(mesh, ax=ax, label=label)
     level = NEAR * r["optimum"]["reward"]
     if np.nanmin(z) < level < np.nanmax(z):
         ax.contour(x, y, z, levels=[level], colors="white", linewidths=1.0)
