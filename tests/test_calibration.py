@@ -490,3 +490,27 @@ def test_undefined_maps_give_undefined_observables(model):
     names = [n for n in predictions.OBSERVABLES if n.endswith(("efficiency", "com_work"))]
     values = predictions.predict_batch(far, [], np.zeros((1, 0)), names)
     assert all(np.isnan(values[n][0]) for n in names)
+
+
+def test_the_choice_is_cross_validated_without_each_group():
+    """By hand: A wins overall (mean 0.667), but without group g0 B's mean on the rest
+    (0.5) beats A's (1.0), so g0 is predicted by B (2.0); g1 and g2 by A (1.0 each)."""
+    table = {"A": [0.0, 1.0, 1.0], "B": [2.0, 0.5, 0.5], "C": [1.5, 0.9, 0.2]}
+    record = {
+        "candidates": [
+            {
+                "targets": "all",
+                "objective": "least_squares",
+                "reading": name,
+                "out_of_sample": {f"g{j}": {"error": e} for j, e in enumerate(errors)},
+            }
+            for name, errors in table.items()
+        ],
+        "winner": {"targets": "all", "objective": "least_squares", "reading": "A"},
+    }
+    check = calibration_report.choice_cross_validated(record)
+    assert [p.split(", ")[-1] for p in check["picks"].values()] == ["B", "A", "A"]
+    assert check["mean_error"] == pytest.approx(4.0 / 3.0)
+    assert (check["reproduced"], check["groups"]) == (2, 3)
+    sentence = calibration_report.choice_sentence(record)
+    assert "chosen 2 of 3 times" in sentence and "mean error of 1.333" in sentence
