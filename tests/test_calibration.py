@@ -514,3 +514,26 @@ def test_the_choice_is_cross_validated_without_each_group():
     assert (check["reproduced"], check["groups"]) == (2, 3)
     sentence = calibration_report.choice_sentence(record)
     assert "chosen 2 of 3 times" in sentence and "mean error of 1.333" in sentence
+
+
+def test_a_fold_fits_no_number_that_repeats_it(model):
+    """With T1 left out, fitting the shares too fits the same numbers as not fitting them
+    (each share repeats T1's maximum), so T1's out-of-sample error is the same; with T2
+    left out, T3's share is still fitted, and the fit, and so T2's error, differ."""
+    errors = {}
+    for repeats in (False, True):
+        record = crossval.cross_validate(
+            model,
+            read_spec(),
+            readings=["body_velocity"],
+            target_sets=["all"],
+            objectives=["least_squares"],
+            folds=["T1", "T2"],
+            starts=1,
+            draws=20,
+            fit_repeats=repeats,
+        )
+        held_out = record["candidates"][0]["out_of_sample"]
+        errors[repeats] = {g: held_out[g]["error"] for g in ("T1", "T2")}
+    assert errors[True]["T1"] == pytest.approx(errors[False]["T1"], rel=1e-9)
+    assert abs(errors[True]["T2"] - errors[False]["T2"]) > 1e-3

@@ -45,6 +45,12 @@ def test_a_number_that_repeats_others_is_their_ratio_and_is_judged_not_fitted(mo
     fitted = set(calibration.comparable_numbers())
     assert fitted.isdisjoint(repeated)
     assert set(calibration.comparable_numbers(repeats=True)) == fitted | set(repeated)
+    # A fold that leaves T1 out fits no share: with its velocity, a share gives T1's maximum.
+    without_t1 = calibration.comparable_numbers(["T1"], repeats=True)
+    assert set(without_t1) == fitted - {n for n in fitted if n.row == "T1"}
+    assert set(calibration.comparable_numbers(["T2"], repeats=True)) >= {
+        n for n in repeated if n.row == "T3"
+    }
     entries = {r["id"]: r for r in validation.table(model, draws=20, map_n=9)["rows"]}
     for row in ("T2", "T3"):
         worst = max(abs(n.z(values[n.observable])) for n in rows[row].numbers)

@@ -281,13 +281,13 @@ def comparable_numbers(
 ) -> tuple[published.PublishedNumber, ...]:
     """Every published number of a reproducible row that a fit takes, less the rows
     `exclude`: the numbers that repeat others (`PublishedNumber.repeats`) only with
-    `repeats`."""
+    `repeats`, and never one that repeats an excluded row (it would hand the fit that row)."""
     return tuple(
         n
         for row in published.published_rows()
         if row.id not in exclude
         for n in row.numbers
-        if repeats or n.fitted
+        if n.fitted or (repeats and not set(n.repeats) & set(exclude))
     )
 
 

@@ -79,15 +79,13 @@ def _family(
     entry = spec.readings[reading]
     box = spec.bounds(reading, bound=bound)
     if targets == "paper":
-        rows = [t.row for t in calibration.TARGETS]
+        rows = np.array([t.row for t in calibration.TARGETS])
         fn = calibration.residual_function(
             model, box, calibration.paper_targets(), None, entry.overrides
         )
     else:
         numbers = calibration.comparable_numbers(repeats=fit_repeats)
-        rows = [n.row for n in numbers]
         fn = calibration.residual_function(model, box, None, numbers, entry.overrides)
-    rows = np.array(rows)
     full = solvers.Residuals(fn)
     sobol = None
     if "minimax" in objectives:  # one Sobol stage for every fold: each takes its columns
@@ -96,7 +94,11 @@ def _family(
     for objective in objectives:
         held_out, candidate = {}, {"targets": targets, "objective": objective, "reading": reading}
         for fold in [*folds, None]:
-            keep = np.flatnonzero(rows != fold)
+            if targets == "paper":
+                keep = np.flatnonzero(rows != fold)
+            else:  # less the numbers that repeat the fold's (comparable_numbers)
+                kept = calibration.comparable_numbers([fold], repeats=fit_repeats)
+                keep = np.flatnonzero([n in kept for n in numbers])
             kwargs = dict(
                 reading=reading,
                 overrides=entry.overrides,
@@ -114,13 +116,7 @@ def _family(
                     model, box, calibration.paper_targets([fold]), **kwargs
                 )
             else:
-                fit = calibration.fit_parameters(
-                    model,
-                    box,
-                    numbers=calibration.comparable_numbers([fold], repeats=fit_repeats),
-                    label="all",
-                    **kwargs,
-                )
+                fit = calibration.fit_parameters(model, box, numbers=kept, label="all", **kwargs)
             if fold is not None:
                 held_out[fold] = _held_out(model, fit, [fold], draws)[fold]
             else:
