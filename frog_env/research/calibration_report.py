@@ -42,6 +42,7 @@ def cross_validation_markdown(c: dict) -> list[str]:
             f"| {row['mean_error']:.3f} | {row['rms_error']:.3f} "
             f"| {row['reproduced']} / {row['groups']} | {row['reproduced_in_sample']} |"
         )
+    lines += ["", c["cross_validation_choice"]]
     if c["config_holds_shipped_fit"]:
         holds = "`configs/xenopus.yaml` holds the shipped fit."
     else:
