@@ -508,12 +508,20 @@ def test_the_choice_is_cross_validated_without_each_group():
         ],
         "winner": {"targets": "all", "objective": "least_squares", "reading": "A"},
     }
-    check = calibration_report.choice_cross_validated(record)
+    check = crossval.choice_cross_validated(record)
     assert [p.split(", ")[-1] for p in check["picks"].values()] == ["B", "A", "A"]
     assert check["mean_error"] == pytest.approx(4.0 / 3.0)
-    assert (check["reproduced"], check["groups"]) == (2, 3)
-    sentence = calibration_report.choice_sentence(record)
+    assert (check["reproduced"], check["groups"], check["kept"]) == (2, 3, 2)
+    sentence = calibration_report.choice_sentence(check)
     assert "chosen 2 of 3 times" in sentence and "mean error of 1.333" in sentence
+    # A group one candidate did not predict is no group of the choice; one group is too few.
+    del record["candidates"][2]["out_of_sample"]["g2"]
+    assert list(crossval.choice_cross_validated(record)["picks"]) == ["g0", "g1"]
+    del record["candidates"][1]["out_of_sample"]["g1"]
+    with pytest.raises(
+        ValueError, match=r"needs two groups every candidate predicted \(got \['g0'\]\)"
+    ):
+        crossval.choice_cross_validated(record)
 
 
 def test_a_fold_fits_no_number_that_repeats_it(model):
@@ -537,3 +545,22 @@ def test_a_fold_fits_no_number_that_repeats_it(model):
         errors[repeats] = {g: held_out[g]["error"] for g in ("T1", "T2")}
     assert errors[True]["T1"] == pytest.approx(errors[False]["T1"], rel=1e-9)
     assert abs(errors[True]["T2"] - errors[False]["T2"]) > 1e-3
+
+
+def test_the_choice_breaks_ties_as_the_winner_is_ranked():
+    """Without g0, X and Y have the same mean on the rest (1.0); Y reproduces both rows
+    (errors 1.0), X one, so Y is the pick, though X comes first in the record."""
+    table = {"X": [9.0, 0.2, 1.8], "Y": [0.0, 1.0, 1.0]}
+    record = {
+        "candidates": [
+            {
+                "targets": "all",
+                "objective": "least_squares",
+                "reading": name,
+                "out_of_sample": {f"g{j}": {"error": e} for j, e in enumerate(errors)},
+            }
+            for name, errors in table.items()
+        ],
+        "winner": {"targets": "all", "objective": "least_squares", "reading": "Y"},
+    }
+    assert crossval.choice_cross_validated(record)["picks"]["g0"].endswith("Y")

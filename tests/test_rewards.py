@@ -249,6 +249,10 @@ def test_every_reward_has_the_unit_its_formula_documents():
             assert re.search(rf", {re.escape(entry.unit)}(?![/\w])", doc), (name, entry.unit)
         assert reward_label(name) == f"{name.replace('_', ' ')} ({entry.unit})"
         assert "_" not in reward_label(name)
+    with pytest.raises(
+        ValueError, match=r"reward must be one of peak_velocity, .* \(got 'speed'\)"
+    ):
+        reward_label("speed")
 
 
 def test_a_reward_that_is_no_objective_must_give_its_unit():

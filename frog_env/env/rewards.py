@@ -63,7 +63,7 @@ def reward(formula=None, *, work: bool = False, unit: str | None = None):
 
     def register(f):
         objective = objectives.OBJECTIVES.get(f.__name__)
-        own = unit if unit is not None or objective is None else objective.unit
+        own = unit or (objective.unit if objective else None)
         if own is None:
             raise TypeError(
                 f"reward {f.__name__} is no objective: give its unit, @reward(unit=...)"
@@ -76,6 +76,8 @@ def reward(formula=None, *, work: bool = False, unit: str | None = None):
 
 def reward_label(name: str) -> str:
     """The reward `name` in words with its unit, for a figure: 'peak velocity (m/s)'."""
+    if not isinstance(name, str) or name not in REWARDS:
+        raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {name!r})")
     return objectives.quantity_label(name, REWARDS[name].unit)
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from .calibration import TARGETS
+from .crossval import choice_cross_validated
 
 
 def _label(name: str) -> str:
@@ -42,7 +43,7 @@ def cross_validation_markdown(c: dict) -> list[str]:
             f"| {row['mean_error']:.3f} | {row['rms_error']:.3f} "
             f"| {row['reproduced']} / {row['groups']} | {row['reproduced_in_sample']} |"
         )
-    lines += ["", c["cross_validation_choice"]]
+    lines += ["", choice_sentence(c["cross_validation_choice"])]
     if c["config_holds_shipped_fit"]:
         holds = "`configs/xenopus.yaml` holds the shipped fit."
     else:
@@ -306,36 +307,10 @@ def kinematics_markdown(k: dict) -> list[str]:
     return lines
 
 
-def choice_cross_validated(record: dict) -> dict:
-    """The choice of candidate cross-validated too, from the record: for each group, the
-    candidate with the lowest mean out-of-sample error over the other groups, and its error
-    on that group. Their mean estimates the error of choosing by the score (each fit behind
-    the other groups' errors saw the group, so it is an approximation of nested
-    cross-validation, which would refit every candidate without it)."""
-    names = [f"{c['targets']}, {c['objective']}, {c['reading']}" for c in record["candidates"]]
-    groups = list(record["candidates"][0]["out_of_sample"])
-    errors = [[c["out_of_sample"][g]["error"] for g in groups] for c in record["candidates"]]
-    picks, chosen = {}, []
-    for j, group in enumerate(groups):
-        rest = [sum(e[:j] + e[j + 1 :]) / (len(groups) - 1) for e in errors]
-        k = rest.index(min(rest))
-        picks[group] = names[k]
-        chosen.append(errors[k][j])
-    return {
-        "picks": picks,
-        "mean_error": sum(chosen) / len(chosen),
-        "reproduced": sum(e <= 1.0 for e in chosen),
-        "groups": len(groups),
-    }
-
-
-def choice_sentence(record: dict) -> str:
-    check = choice_cross_validated(record)
-    w = record["winner"]
-    winner = f"{w['targets']}, {w['objective']}, {w['reading']}"
-    kept = sum(p == winner for p in check["picks"].values())
+def choice_sentence(check: dict) -> str:
+    """`crossval.choice_cross_validated`'s result in words."""
     return (
-        f"Chosen again without each group in turn, the winner is chosen {kept} of "
+        f"Chosen again without each group in turn, the winner is chosen {check['kept']} of "
         f"{check['groups']} times: choosing by the score predicts a mean error of "
         f"{check['mean_error']:.3f} and {check['reproduced']} of {check['groups']} rows."
     )
@@ -356,7 +331,7 @@ def cross_validation_text(record: dict) -> str:
         )
     w = record["winner"]
     lines.append(f"winner: targets {w['targets']}, {w['objective']}, reading {w['reading']}")
-    lines.append(choice_sentence(record))
+    lines.append(choice_sentence(choice_cross_validated(record)))
     return "\n".join(lines)
 
 

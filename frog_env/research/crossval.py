@@ -265,3 +265,38 @@ def cross_validate(
         ],
         "seconds": time.perf_counter() - start,
     }
+
+
+def choice_cross_validated(record: dict[str, Any]) -> dict[str, Any]:
+    """The choice of candidate cross-validated too, from a record of `cross_validate`: for
+    each group every candidate predicted, the candidate ranked first on the other groups (by
+    mean error, then rows reproduced, as the winner is), and its error on that group. Their
+    mean estimates the error of choosing by the score; each fit behind the other groups'
+    errors saw the group, so it approximates nested cross-validation, which would refit
+    every candidate without it."""
+    candidates = record["candidates"]
+    groups = [
+        g
+        for g in candidates[0]["out_of_sample"]
+        if all(g in c["out_of_sample"] for c in candidates)
+    ]
+    if len(groups) < 2:
+        raise ValueError(f"the choice needs two groups every candidate predicted (got {groups})")
+    errors = np.array([[c["out_of_sample"][g]["error"] for g in groups] for c in candidates])
+    names = [(c["targets"], c["objective"], c["reading"]) for c in candidates]
+    picks, chosen = {}, []
+    for j, group in enumerate(groups):
+        rest = np.delete(errors, j, axis=1)
+        k = min(range(len(candidates)), key=lambda i: (rest[i].mean(), -np.sum(rest[i] <= 1.0)))
+        picks[group] = ", ".join(names[k])
+        chosen.append(float(errors[k, j]))
+    w = record["winner"]
+    winner = ", ".join((w["targets"], w["objective"], w["reading"]))
+    return {
+        "picks": picks,
+        "winner": winner,
+        "kept": sum(p == winner for p in picks.values()),
+        "mean_error": float(np.mean(chosen)),
+        "reproduced": int(np.sum(np.array(chosen) <= 1.0)),
+        "groups": len(groups),
+    }

@@ -17,8 +17,8 @@ from .. import __version__, progress
 from ..io import write_json
 from ..model import FrogModel
 from . import calibration, calibration_limits, sweeps, validation
-from .calibration_report import choice_sentence
 from .calibration_spec import CalibrationSpec, read_spec
+from .crossval import choice_cross_validated
 
 PLS_OUTPUTS = ("peak_velocity", "glide_velocity", "com_work", "joint_work", "efficiency")
 WORK_READINGS = ("absolute", "net")  # readings.work (docs/model.md §5)
@@ -189,7 +189,7 @@ def calibration_report(
         "conflicts": calibration_limits.paper_conflicts(model),
         "cross_validation": None if record is None else record["summary"],
         "cross_validation_command": None if record is None else record.get("command"),
-        "cross_validation_choice": None if record is None else choice_sentence(record),
+        "cross_validation_choice": None if record is None else choice_cross_validated(record),
     }
 
 

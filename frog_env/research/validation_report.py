@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import textwrap
 
+NO_FITS = "No record of `frogswim calibrate --cross-validate` is shipped."
+
 
 def _value(v) -> str:
     if v is None:
@@ -72,10 +74,17 @@ def validation_text(record: dict) -> str:
             )
     lines.append(counts_sentence(record["counts"]) + f"; {record['seconds']:.1f} s.")
     if any(n["repeats"] for r in record["rows"] for n in r["numbers"]):
-        lines.append("* follows from other rows' printed numbers: judged, not fitted.")
+        lines.append(
+            "* follows from printed numbers (published.yaml's repeats): judged, not fitted."
+        )
     if _fitted_note(record):
         lines.append(_fitted_note(record).strip())
     return "\n".join(lines + _fits_text(record) + _drag_text(record["drag_meanings"]))
+
+
+def _strokes(meanings: dict) -> list[str]:
+    """The strokes V12's meanings are measured on."""
+    return list(next(iter(meanings["meanings"].values()))["cv_pct"])
 
 
 def _short(text: str, width: int) -> str:
@@ -85,7 +94,7 @@ def _short(text: str, width: int) -> str:
 def _fits_text(record: dict) -> list[str]:
     """Each recorded fit's count of rows reproduced, and the rows it leaves off."""
     if not record["fits"]:
-        return []
+        return ["", NO_FITS]
     lines = [
         "",
         "Under each fit and reading of `frogswim calibrate` (frog_env/data/calibration_fits.json):",
@@ -102,8 +111,7 @@ def _fits_text(record: dict) -> list[str]:
 
 def _drag_text(meanings: dict) -> list[str]:
     """V12's candidate meanings of "net drag": their coefficient of variation per stroke."""
-    d = meanings["draws"]
-    strokes = list(next(iter(meanings["meanings"].values()))["cv_pct"])
+    d, strokes = meanings["draws"], _strokes(meanings)
     lines = [
         "",
         f'V12\'s "net drag", each candidate meaning: its coefficient of variation (%) over '
@@ -154,8 +162,7 @@ def words_markdown(record: dict) -> list[str]:
 
 
 def drag_markdown(meanings: dict) -> list[str]:
-    d = meanings["draws"]
-    strokes = list(next(iter(meanings["meanings"].values()))["cv_pct"])
+    d, strokes = meanings["draws"], _strokes(meanings)
     lines = [
         f"Row V12, the paper's C_D test ({d['n']} draws of the foot's C_D ~ U({d['low']:g}, "
         f"{d['high']:g}), seed {d['seed']}): the coefficient of variation (%) of each "
@@ -174,7 +181,7 @@ def fits_markdown(record: dict) -> list[str]:
     """Each recorded fit's verdict on every row, beside the configuration's."""
     fits = record["fits"]
     if not fits:
-        return ["No record of `frogswim calibrate --cross-validate` is shipped."]
+        return [NO_FITS]
     ids = [r["id"] for r in record["rows"]]
     lines = [
         "| targets | objective | reading | rows reproduced | " + " | ".join(ids) + " |",
