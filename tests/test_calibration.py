@@ -492,11 +492,10 @@ def test_undefined_maps_give_undefined_observables(model):
     assert all(np.isnan(values[n][0]) for n in names)
 
 
-def test_the_choice_is_cross_validated_without_each_group():
-    """By hand: A wins overall (mean 0.667), but without group g0 B's mean on the rest
-    (0.5) beats A's (1.0), so g0 is predicted by B (2.0); g1 and g2 by A (1.0 each)."""
-    table = {"A": [0.0, 1.0, 1.0], "B": [2.0, 0.5, 0.5], "C": [1.5, 0.9, 0.2]}
-    record = {
+def _choice_record(table: dict, winner: str) -> dict:
+    """A cross-validation record of candidates named by their reading, each with its
+    out-of-sample error on groups g0, g1, ..."""
+    return {
         "candidates": [
             {
                 "targets": "all",
@@ -506,8 +505,15 @@ def test_the_choice_is_cross_validated_without_each_group():
             }
             for name, errors in table.items()
         ],
-        "winner": {"targets": "all", "objective": "least_squares", "reading": "A"},
+        "winner": {"targets": "all", "objective": "least_squares", "reading": winner},
     }
+
+
+def test_the_choice_is_cross_validated_without_each_group():
+    """By hand: A wins overall (mean 0.667), but without group g0 B's mean on the rest
+    (0.5) beats A's (1.0), so g0 is predicted by B (2.0); g1 and g2 by A (1.0 each)."""
+    table = {"A": [0.0, 1.0, 1.0], "B": [2.0, 0.5, 0.5], "C": [1.5, 0.9, 0.2]}
+    record = _choice_record(table, winner="A")
     check = crossval.choice_cross_validated(record)
     assert [p.split(", ")[-1] for p in check["picks"].values()] == ["B", "A", "A"]
     assert check["mean_error"] == pytest.approx(4.0 / 3.0)
@@ -551,16 +557,5 @@ def test_the_choice_breaks_ties_as_the_winner_is_ranked():
     """Without g0, X and Y have the same mean on the rest (1.0); Y reproduces both rows
     (errors 1.0), X one, so Y is the pick, though X comes first in the record."""
     table = {"X": [9.0, 0.2, 1.8], "Y": [0.0, 1.0, 1.0]}
-    record = {
-        "candidates": [
-            {
-                "targets": "all",
-                "objective": "least_squares",
-                "reading": name,
-                "out_of_sample": {f"g{j}": {"error": e} for j, e in enumerate(errors)},
-            }
-            for name, errors in table.items()
-        ],
-        "winner": {"targets": "all", "objective": "least_squares", "reading": "Y"},
-    }
+    record = _choice_record(table, winner="Y")
     assert crossval.choice_cross_validated(record)["picks"]["g0"].endswith("Y")
