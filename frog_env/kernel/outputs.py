@@ -20,6 +20,7 @@ from .dynamics import (
     stroke_parameters,
 )
 from .fields import CHANNEL, CHANNELS, SUMMARIES, SUMMARY, WORK_CHANNELS, WORK_SUMMARIES
+from .peaks import EXTREMUM
 from .vecmath import cos
 
 
@@ -143,9 +144,9 @@ def write_summary(
     Indexed, not through views of a row or column: a view counts a reference to its array
     (and `summary` is written by every thread)."""
     k_extremes, offsets, values = extremes
-    k_max, k_min = k_extremes[0, j], k_extremes[1, j]
-    dt_max, thrust_max = offsets[0, j], values[0, j]
-    dt_min, minus_thrust_min = offsets[1, j], values[1, j]
+    k_max, k_min = k_extremes[EXTREMUM.thrust_max, j], k_extremes[EXTREMUM.thrust_min, j]
+    dt_max, thrust_max = offsets[EXTREMUM.thrust_max, j], values[EXTREMUM.thrust_max, j]
+    dt_min, minus_thrust_min = offsets[EXTREMUM.thrust_min, j], values[EXTREMUM.thrust_min, j]
     summary[i, SUMMARY.peak_velocity], summary[i, SUMMARY.peak_velocity_time] = peak_v, peak_t
     summary[i, SUMMARY.glide_velocity] = glide_v
     summary[i, SUMMARY.end_velocity] = end_v
@@ -159,8 +160,12 @@ def write_summary(
     summary[i, SUMMARY.peak_negative_thrust_time_frac] = (
         summary[i, SUMMARY.peak_negative_thrust_time] / duration
     )
-    summary[i, SUMMARY.peak_drag_thrust] = values[2, j]
-    summary[i, SUMMARY.peak_added_mass_thrust] = values[3, j]
+    summary[i, SUMMARY.peak_drag_thrust] = values[EXTREMUM.drag_max, j]
+    summary[i, SUMMARY.peak_added_mass_thrust] = values[EXTREMUM.added_mass_max, j]
+    summary[i, SUMMARY.peak_negative_drag_thrust] = max(values[EXTREMUM.drag_min, j], 0.0)
+    summary[i, SUMMARY.peak_negative_added_mass_thrust] = max(
+        values[EXTREMUM.added_mass_min, j], 0.0
+    )
     drag_t = impulses[IMPULSE.drag_translational, j]
     drag_r = impulses[IMPULSE.drag_rotational, j]
     amass_t = impulses[IMPULSE.added_mass_translational, j]

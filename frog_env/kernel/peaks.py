@@ -8,6 +8,8 @@ sampled, on the quartic through five samples. The functions here work on the col
 (samples, strokes) arrays, one column a stroke.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..compile.jit import njit
@@ -113,26 +115,51 @@ def _largest_samples(y, sign, k_largest):
             k_largest[j] = k if above else k_largest[j]
 
 
+# The rows of `force_extremes`' results: extremes[EXTREMUM.drag_min, j].
+ExtremumIndex = NamedTuple(
+    "ExtremumIndex",
+    [
+        (name, int)
+        for name in (
+            "thrust_max",
+            "thrust_min",
+            "drag_max",
+            "added_mass_max",
+            "drag_min",
+            "added_mass_min",
+        )
+    ],
+)
+EXTREMUM = ExtremumIndex(*range(6))
+
+
 @njit
 def force_extremes(thrust, drag, amass, h):
-    """Each stroke's largest and smallest thrust and largest drag and added-mass thrusts
-    (columns of the (samples, strokes) arrays; `h` the strokes' steps): their samples (4,
-    strokes), the first of equals as np.argmax, and, located between samples by
-    `sampled_extrema`, their offsets in time from those samples and their values (4,
-    strokes; the smallest thrust's negated). One pass per extremum: a loop that tracked all
-    four would write too many arrays for LLVM to vectorize it."""
+    """Each stroke's largest and smallest thrust, drag thrust and added-mass thrust
+    (columns of the (samples, strokes) arrays; `h` the strokes' steps): their samples (6,
+    strokes; rows as `EXTREMUM`), the first of equals as np.argmax, and, located between
+    samples by `sampled_extrema`, their offsets in time from those samples and their values
+    (6, strokes; the minima negated). One pass per extremum: a loop that tracked all six
+    would write too many arrays for LLVM to vectorize it."""
     m = thrust.shape[1]
-    k_extremes = np.empty((4, m), dtype=np.int64)
-    offsets, values = np.empty((4, m)), np.empty((4, m))
+    k_extremes = np.empty((6, m), dtype=np.int64)
+    offsets, values = np.empty((6, m)), np.empty((6, m))
     scratch, state = np.zeros((9, m)), np.empty(m, dtype=np.int8)
-    _largest_samples(thrust, 1.0, k_extremes[0])
-    _largest_samples(thrust, -1.0, k_extremes[1])
-    _largest_samples(drag, 1.0, k_extremes[2])
-    _largest_samples(amass, 1.0, k_extremes[3])
-    sampled_extrema(thrust, k_extremes[0], 1.0, h, offsets[0], values[0], scratch, state)
-    sampled_extrema(thrust, k_extremes[1], -1.0, h, offsets[1], values[1], scratch, state)
-    sampled_extrema(drag, k_extremes[2], 1.0, h, offsets[2], values[2], scratch, state)
-    sampled_extrema(amass, k_extremes[3], 1.0, h, offsets[3], values[3], scratch, state)
+    _largest_samples(thrust, 1.0, k_extremes[EXTREMUM.thrust_max])
+    _largest_samples(thrust, -1.0, k_extremes[EXTREMUM.thrust_min])
+    _largest_samples(drag, 1.0, k_extremes[EXTREMUM.drag_max])
+    _largest_samples(amass, 1.0, k_extremes[EXTREMUM.added_mass_max])
+    _largest_samples(drag, -1.0, k_extremes[EXTREMUM.drag_min])
+    _largest_samples(amass, -1.0, k_extremes[EXTREMUM.added_mass_min])
+    for row, y, sign in (
+        (EXTREMUM.thrust_max, thrust, 1.0),
+        (EXTREMUM.thrust_min, thrust, -1.0),
+        (EXTREMUM.drag_max, drag, 1.0),
+        (EXTREMUM.added_mass_max, amass, 1.0),
+        (EXTREMUM.drag_min, drag, -1.0),
+        (EXTREMUM.added_mass_min, amass, -1.0),
+    ):
+        sampled_extrema(y, k_extremes[row], sign, h, offsets[row], values[row], scratch, state)
     return k_extremes, offsets, values
 
 

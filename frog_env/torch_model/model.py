@@ -263,6 +263,8 @@ class TorchFrogModel:
             "peak_negative_thrust_time_frac": thrust_min_t / duration,
             "peak_drag_thrust": sampled_maximum(drag, h)[0],
             "peak_added_mass_thrust": sampled_maximum(amass, h)[0],
+            "peak_negative_drag_thrust": torch.clamp(sampled_maximum(-drag, h)[0], min=0.0),
+            "peak_negative_added_mass_thrust": torch.clamp(sampled_maximum(-amass, h)[0], min=0.0),
             "impulse_total": total,
             "impulse_translational": dt + at,
             "impulse_rotational": dr + ar,
