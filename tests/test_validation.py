@@ -70,6 +70,50 @@ def test_rows_recomputed_by_sklearn_and_a_loop_over_models(model, record):
     assert v12["z"] == pytest.approx((cv.min() - 2.0) / 5.0)
 
 
+def test_v4_under_both_meanings_from_a_series_ten_times_finer(model, record):
+    """Row V4's ratio under each meaning of "peak", from the extremes of a series sampled
+    at ten times the steps (no refinement between samples) instead of the kernel's peaks
+    located between samples. Pure translation's foot outruns the water throughout, so its
+    drag thrust is never negative (its negative peak exactly 0)."""
+    fine = model.with_overrides({"numerics": {"steps": 10 * model.steps}})
+    s = model.config.stroke
+    meanings = validation.peak_meanings(model)["meanings"]
+    for stroke, (trans, rot) in (
+        ("pure_translation", (s.max_translational_velocity, 0.0)),
+        ("pure_rotation", (0.0, s.max_rotational_velocity)),
+    ):
+        res = fine.simulate(trans, rot)
+        amass, drag = res.thrust_added_mass, res.thrust_drag
+        positive = amass.max() / drag.max()
+        either_way = np.abs(amass).max() / np.abs(drag).max()
+        assert meanings["added_mass_to_drag_thrust"]["ratio"][stroke] == pytest.approx(
+            positive, rel=2e-4
+        )
+        assert meanings["added_mass_to_drag_peak_magnitude"]["ratio"][stroke] == pytest.approx(
+            either_way, rel=2e-4
+        )
+        assert (amass.min() < 0) and (-amass.min() > amass.max()) == (either_way > positive)
+    translation = model.simulate(s.max_translational_velocity, 0.0)
+    assert translation.peak_negative_drag_thrust == 0.0
+    judged = _numbers(record)["added_mass_to_drag_thrust.pure_rotation"]["model"]
+    assert judged == meanings["added_mass_to_drag_thrust"]["ratio"]["pure_rotation"]
+
+
+def test_v4_out_of_sample_counts_follow_the_tolerance(model):
+    """Each recorded candidate's fit without V4 is counted under a meaning when both of the
+    row's predictions lie within 15 % of the paper's 1.7 and 0.5."""
+    oos = validation.peak_meanings_out_of_sample(model, validation.fits_record())
+    assert oos["candidates"] == len(validation.fits_record()["candidates"])
+    for entry in oos["meanings"].values():
+        within = [
+            abs(c["ratio"]["pure_translation"] - 1.7) <= 0.15 * 1.7
+            and abs(c["ratio"]["pure_rotation"] - 0.5) <= 0.15 * 0.5
+            for c in entry["per_candidate"]
+        ]
+        assert entry["reproduced"] == sum(within)
+    assert validation.peak_meanings_out_of_sample(model, None) is None
+
+
 def test_verdicts_and_counts_follow_the_tolerance(record):
     for row in record["rows"]:
         for n in row["numbers"]:
@@ -123,7 +167,8 @@ def test_validate_command_writes_the_table(tmp_path, capsys):
 
 def test_validate_text_gives_each_fit_and_each_drag_meaning(capsys):
     """The plain text, like the report, lists every recorded fit with the rows it leaves off
-    (as its verdicts say) and every meaning of V12's "net drag" with its spread per stroke."""
+    (as its verdicts say), every meaning of V12's "net drag" with its spread per stroke and
+    both meanings of V4's "peak" with their ratios."""
     assert main(["validate", "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
     assert main(["validate"]) == 0
@@ -138,6 +183,11 @@ def test_validate_text_gives_each_fit_and_each_drag_meaning(capsys):
         (line,) = [ln for ln in lines if ln.endswith("  " + entry["description"])]
         assert [float(v) for v in line.split()[:4]] == pytest.approx(
             list(entry["cv_pct"].values()), abs=0.005
+        )
+    for entry in record["peak_meanings"]["meanings"].values():
+        (line,) = [ln for ln in lines if ln.endswith(": " + entry["description"])]
+        assert [float(v) for v in line.split()[:2]] == pytest.approx(
+            list(entry["ratio"].values()), abs=5e-4
         )
     marked = [ln for ln in lines if ln.startswith("  ") and ln.split()[0].endswith("*")]
     assert len(marked) == sum(bool(n["repeats"]) for r in record["rows"] for n in r["numbers"])

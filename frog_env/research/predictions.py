@@ -52,6 +52,8 @@ SUMMARIES = (
     "peak_negative_thrust",
     "peak_drag_thrust",
     "peak_added_mass_thrust",
+    "peak_negative_drag_thrust",
+    "peak_negative_added_mass_thrust",
     "peak_thrust_time_frac",
     "impulse_first_half",
     "impulse_second_half",
@@ -72,6 +74,7 @@ def _observables() -> dict[str, str]:
             f"negative_to_positive_thrust_pct.{s}": "%",
             f"positive_to_negative_thrust.{s}": "1",
             f"added_mass_to_drag_thrust.{s}": "1",
+            f"added_mass_to_drag_peak_magnitude.{s}": "1",
             f"peak_thrust_time_frac.{s}": "1",
         }
     out["positive_then_negative_impulse_pct.map"] = "%"
@@ -154,6 +157,14 @@ def max_location_pct(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(undefined, np.nan, 100.0 * trans), np.where(undefined, np.nan, 100.0 * rot)
 
 
+def added_mass_to_drag_peak_magnitude(s):
+    """Row V4's ratio as docs/model.md §7 reads it: each thrust's largest excursion either
+    way, max |T_amass| / max |T_drag|, from a stroke's (or batch's) summaries `s`."""
+    return np.maximum(s["peak_added_mass_thrust"], s["peak_negative_added_mass_thrust"]) / (
+        np.maximum(s["peak_drag_thrust"], s["peak_negative_drag_thrust"])
+    )
+
+
 # Observables of one named stroke j, from the batch's summaries s (N, strokes); "both" is
 # the both-maximal stroke, where the peak and glide maps peak: both grow with both inputs
 # (tests/test_paper.py).
@@ -176,6 +187,9 @@ _PER_STROKE = {
     "added_mass_to_drag_thrust": lambda s, j, both: (
         s["peak_added_mass_thrust"][:, j] / s["peak_drag_thrust"][:, j]
     ),
+    "added_mass_to_drag_peak_magnitude": lambda s, j, both: added_mass_to_drag_peak_magnitude(s)[
+        :, j
+    ],
     "peak_thrust_time_frac": lambda s, j, both: s["peak_thrust_time_frac"][:, j],
 }
 
@@ -187,6 +201,12 @@ _READS = {
     "negative_to_positive_thrust_pct": ("peak_thrust", "peak_negative_thrust"),
     "positive_to_negative_thrust": ("peak_thrust", "peak_negative_thrust"),
     "added_mass_to_drag_thrust": ("peak_added_mass_thrust", "peak_drag_thrust"),
+    "added_mass_to_drag_peak_magnitude": (
+        "peak_added_mass_thrust",
+        "peak_negative_added_mass_thrust",
+        "peak_drag_thrust",
+        "peak_negative_drag_thrust",
+    ),
 }
 
 

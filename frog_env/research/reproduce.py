@@ -19,6 +19,7 @@ from ..model import FrogModel
 from . import calibration, calibration_limits, sweeps, validation
 from .calibration_spec import CalibrationSpec, read_spec
 from .crossval import choice_cross_validated
+from .predictions import added_mass_to_drag_peak_magnitude
 
 PLS_OUTPUTS = ("peak_velocity", "glide_velocity", "com_work", "joint_work", "efficiency")
 WORK_READINGS = ("absolute", "net")  # readings.work (docs/model.md §5)
@@ -70,6 +71,7 @@ def stroke_results(model: FrogModel, table) -> dict[str, dict[str, float]]:
         s["glide_velocity_pct_of_map_max"] = 100 * s["glide_velocity"] / glide_max
         s["negative_to_positive_peak_thrust"] = s["peak_negative_thrust"] / s["peak_thrust"]
         s["added_mass_to_drag_peak_thrust"] = s["peak_added_mass_thrust"] / s["peak_drag_thrust"]
+        s["added_mass_to_drag_peak_magnitude"] = float(added_mass_to_drag_peak_magnitude(s))
         out[name] = s
     return out
 

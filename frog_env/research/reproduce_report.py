@@ -25,7 +25,12 @@ STROKE_KEYS = (
     ("negative_to_positive_peak_thrust", "peak negative / peak positive thrust"),
     ("peak_drag_thrust", "peak drag thrust (N)"),
     ("peak_added_mass_thrust", "peak added-mass thrust (N)"),
-    ("added_mass_to_drag_peak_thrust", "peak added-mass / peak drag thrust"),
+    ("peak_negative_added_mass_thrust", "peak negative added-mass thrust (N)"),
+    ("added_mass_to_drag_peak_thrust", "peak added-mass / peak drag thrust (row V4)"),
+    (
+        "added_mass_to_drag_peak_magnitude",
+        "the same, each thrust's largest excursion either way",
+    ),
     ("impulse_total", "net impulse (N s)"),
     ("impulse_first_half", "impulse, first half (N s)"),
     ("impulse_second_half", "impulse, second half (N s)"),
@@ -147,6 +152,8 @@ def report_markdown(r: dict) -> str:
     lines += validation_report.words_markdown(v)
     lines += ["", '### What the C_D test\'s "net drag" may mean', ""]
     lines += validation_report.drag_markdown(v["drag_meanings"])
+    lines += ["", '### What row V4\'s "peak" may mean', ""]
+    lines += validation_report.peak_markdown(v["peak_meanings"])
     lines += ["", "### Each fit `frogswim calibrate` offers", ""]
     lines += validation_report.fits_markdown(v)
     lines += calibration_report.row_bounds_markdown(r["row_bounds"], v["rows"])

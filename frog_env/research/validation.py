@@ -22,11 +22,20 @@ import numpy as np
 from ..model import FrogModel
 from .batch import with_values
 from .calibration_spec import read_spec
-from .predictions import predict
+from .predictions import predict, predict_batch
 from .published import PublishedRow, published_rows
 from .sweeps import DRAG_MEANINGS, drag_coefficient_sensitivity
 
 VERDICTS = ("reproduced", "off", "not reproducible")
+# Row V4's "peak": each candidate meaning (an observable, stroke by stroke) -> (label,
+# description), the judged first.
+PEAK_MEANINGS = {
+    "added_mass_to_drag_thrust": ("positive peaks", "each thrust's largest positive value"),
+    "added_mass_to_drag_peak_magnitude": (
+        "largest excursions",
+        "each thrust's largest excursion either way, positive or negative",
+    ),
+}
 # How far off a number is that the model cannot compute, in tolerance units (the fits'
 # frog_env.research.calibration.INFEASIBLE_Z).
 UNDEFINED_Z = 10.0
@@ -139,6 +148,63 @@ def drag_meanings(model: FrogModel, draws: int = 500) -> dict[str, Any]:
     }
 
 
+def peak_meanings(model: FrogModel) -> dict[str, Any]:
+    """Row V4: the ratio of peak added-mass to peak drag thrust under each meaning of
+    "peak" (`PEAK_MEANINGS`), on each of the row's strokes, beside the paper's values."""
+    (row,) = [r for r in published_rows() if r.id == "V4"]
+    paper = {n.observable.partition(".")[2]: n.paper for n in row.numbers}
+    names = [f"{m}.{s}" for m in PEAK_MEANINGS for s in paper]
+    values = predict_batch(model, [], np.zeros((1, 0)), names, map_n=0)
+    return {
+        "paper": paper,
+        "meanings": {
+            m: {
+                "label": label,
+                "description": text,
+                "judged": m == row.numbers[0].observable.partition(".")[0],
+                "ratio": {s: float(values[f"{m}.{s}"][0]) for s in paper},
+            }
+            for m, (label, text) in PEAK_MEANINGS.items()
+        },
+    }
+
+
+def peak_meanings_out_of_sample(model: FrogModel, record: dict | None) -> dict[str, Any] | None:
+    """Row V4 predicted under each meaning of "peak" by each recorded candidate's fit
+    without V4 (`frogswim calibrate --cross-validate`): that fit never sees the row, so it
+    is the same whichever meaning V4 is judged by. Per meaning, how many candidates'
+    predictions reproduce the row, and each of its numbers. None without a record."""
+    if record is None:
+        return None
+    (row,) = [r for r in published_rows() if r.id == "V4"]
+    by_stroke = {n.observable.partition(".")[2]: n for n in row.numbers}
+    predicted = {m: [] for m in PEAK_MEANINGS}
+    for candidate in record["candidates"]:
+        fold = {"overrides": candidate["fit"]["overrides"]} | candidate["out_of_sample"]["V4"]
+        meanings = peak_meanings(fit_model(model, fold))["meanings"]
+        for m, entry in meanings.items():
+            zs = {s: by_stroke[s].z(v) for s, v in entry["ratio"].items()}
+            predicted[m].append(
+                {k: candidate[k] for k in ("targets", "objective", "reading")}
+                | {"ratio": entry["ratio"], "within": {s: abs(z) <= 1.0 for s, z in zs.items()}}
+            )
+    return {
+        "candidates": len(record["candidates"]),
+        "meanings": {
+            m: {
+                "reproduced": sum(all(c["within"].values()) for c in rows),
+                "within_by_stroke": {s: sum(c["within"][s] for c in rows) for s in by_stroke},
+                "range": {
+                    s: [min(c["ratio"][s] for c in rows), max(c["ratio"][s] for c in rows)]
+                    for s in by_stroke
+                },
+                "per_candidate": rows,
+            }
+            for m, rows in predicted.items()
+        },
+    }
+
+
 def fit_model(model: FrogModel, entry: dict) -> FrogModel:
     """`model` under a recorded fit: docs/model.md's decisions (configs/calibration.yaml's
     `decisions` reading), its reading's overrides over them, then its parameters."""
@@ -168,7 +234,7 @@ def fits_tables(model: FrogModel, record: dict | None, draws: int = 500) -> list
 
 
 def validate(model: FrogModel, config: str | None = None, draws: int = 500) -> dict[str, Any]:
-    """The whole validation record: the configuration's table, the V12 meanings, and the
+    """The whole validation record: the configuration's table, the V12 and V4 meanings, and the
     table under each recorded fit, with the command and its time."""
     start = time.perf_counter()
     record = fits_record()
@@ -178,6 +244,8 @@ def validate(model: FrogModel, config: str | None = None, draws: int = 500) -> d
         "tolerance": "15 % of the printed value, or 5 points for a percentage",
         **table(model, draws=draws),
         "drag_meanings": drag_meanings(model, draws=draws),
+        "peak_meanings": peak_meanings(model)
+        | {"out_of_sample": peak_meanings_out_of_sample(model, record)},
         "fits": fits_tables(model, record, draws=draws),
         "cross_validation": None if record is None else record.get("summary"),
     }

@@ -79,7 +79,12 @@ def validation_text(record: dict) -> str:
         )
     if _fitted_note(record):
         lines.append(_fitted_note(record).strip())
-    return "\n".join(lines + _fits_text(record) + _drag_text(record["drag_meanings"]))
+    return "\n".join(
+        lines
+        + _fits_text(record)
+        + _drag_text(record["drag_meanings"])
+        + _peak_text(record["peak_meanings"])
+    )
 
 
 def _strokes(meanings: dict) -> list[str]:
@@ -122,6 +127,62 @@ def _drag_text(meanings: dict) -> list[str]:
         cells = "".join(f"{entry['cv_pct'][s]:>17.2f}" for s in strokes)
         lines.append(f"{cells}  {entry['description']}")
     return lines
+
+
+def _peak_text(meanings: dict) -> list[str]:
+    """V4's candidate meanings of "peak": the ratio per stroke, beside the paper's."""
+    paper = meanings["paper"]
+    lines = [
+        "",
+        'V4\'s "peak added mass to peak drag thrust ratio", each meaning of "peak"; the paper: '
+        + ", ".join(f"{v:g} ({s.replace('_', ' ')})" for s, v in paper.items()),
+        "".join(f"{s.replace('_', ' '):>17}" for s in paper) + "  meaning",
+    ]
+    for entry in meanings["meanings"].values():
+        cells = "".join(f"{entry['ratio'][s]:>17.3f}" for s in paper)
+        lines.append(f"{cells}  {_peak_label(entry)}: {entry['description']}")
+    return lines + [_peak_out_of_sample(meanings)]
+
+
+def _peak_label(entry: dict) -> str:
+    return entry["label"] + (" (judged)" if entry["judged"] else "")
+
+
+def _peak_out_of_sample(meanings: dict) -> str:
+    """How many recorded candidates' fits without V4 predict it, under each meaning."""
+    oos = meanings["out_of_sample"]
+    if oos is None:
+        return "No record of `frogswim calibrate --cross-validate`: no out-of-sample test of V4."
+    parts = []
+    for m, entry in oos["meanings"].items():
+        ranges = ", ".join(
+            f"{s.replace('_', ' ')} {entry['within_by_stroke'][s]}, {lo:.3f}-{hi:.3f}"
+            for s, (lo, hi) in entry["range"].items()
+        )
+        label = meanings["meanings"][m]["label"]
+        parts.append(f"{entry['reproduced']} under the {label} ({ranges})")
+    return (
+        f"Out of sample, each of the {oos['candidates']} recorded candidates' fit without V4 "
+        "(calibration_fits.json) reproduces the row for: "
+        + "; ".join(parts)
+        + " (each stroke: the candidates within its tolerance, and the range predicted)."
+    )
+
+
+def peak_markdown(meanings: dict) -> list[str]:
+    paper = meanings["paper"]
+    lines = [
+        'Row V4, the paper\'s "peak added mass to peak drag thrust ratio", under each meaning '
+        'of "peak" (docs/model.md §7).',
+        "",
+        "| meaning | " + " | ".join(s.replace("_", " ") for s in paper) + " |",
+        "| --- |" + " --- |" * len(paper),
+        "| the paper | " + " | ".join(f"{v:g}" for v in paper.values()) + " |",
+    ]
+    for entry in meanings["meanings"].values():
+        cells = " | ".join(f"{entry['ratio'][s]:.3f}" for s in paper)
+        lines.append(f"| {_peak_label(entry)}: {entry['description']} | {cells} |")
+    return lines + ["", _peak_out_of_sample(meanings)]
 
 
 def table_markdown(record: dict) -> list[str]:
@@ -220,6 +281,8 @@ def validation_markdown(record: dict) -> str:
     lines += words_markdown(record)
     lines += ["", '## What the C_D test\'s "net drag" may mean', ""]
     lines += drag_markdown(record["drag_meanings"])
+    lines += ["", '## What row V4\'s "peak" may mean', ""]
+    lines += peak_markdown(record["peak_meanings"])
     lines += ["", "## Every fit `frogswim calibrate` offers", ""]
     lines += fits_markdown(record)
     return "\n".join(lines) + "\n"
