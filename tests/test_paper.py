@@ -135,6 +135,15 @@ def test_report_lists_every_row(model, tmp_path):
         assert profile["full_rotation"]["max"] <= profile["map_max"]["value"]
     report = data["calibration"]
     assert set(report["fits"]) == set(report["bound"]) == set(OBJECTIVES)
+    # The bound's fits are in the table of every fit: T1 there is the fit's own residual.
+    for objective, fit in report["bound"].items():
+        (entry,) = [
+            f
+            for f in data["validation"]["fits"]
+            if f["objective"] == objective and f["reading"].endswith("the bound's box")
+        ]
+        t1 = next(t for t in fit["targets"] if t["row"] == "T1")
+        assert entry["errors"]["T1"] == pytest.approx(abs(t1["error_pct"]) / 15, rel=1e-6)
     floor = report["conflicts"]["no_negative_drag"]["deceleration_floor_pct"]
     assert floor == pytest.approx(100 * (1 - 0.8 / np.cosh(np.pi / 2) ** 2 / 0.38))
     assert f"**{floor:.1f} %**" in text and "## The bound" in text

@@ -73,8 +73,9 @@ def test_rows_recomputed_by_sklearn_and_a_loop_over_models(model, record):
 def test_v4_under_both_meanings_from_a_series_ten_times_finer(model, record):
     """Row V4's ratio under each meaning of "peak", from the extremes of a series sampled
     at ten times the steps (no refinement between samples) instead of the kernel's peaks
-    located between samples. Pure translation's foot outruns the water throughout, so its
-    drag thrust is never negative (its negative peak exactly 0)."""
+    located between samples, and the new negative peaks likewise. Pure translation's foot
+    moves aft faster than the body throughout, so its drag thrust is never negative (its
+    negative peak exactly 0)."""
     fine = model.with_overrides({"numerics": {"steps": 10 * model.steps}})
     s = model.config.stroke
     meanings = validation.peak_meanings(model)["meanings"]
@@ -92,7 +93,9 @@ def test_v4_under_both_meanings_from_a_series_ten_times_finer(model, record):
         assert meanings["added_mass_to_drag_peak_magnitude"]["ratio"][stroke] == pytest.approx(
             either_way, rel=2e-4
         )
-        assert (amass.min() < 0) and (-amass.min() > amass.max()) == (either_way > positive)
+        coarse = model.simulate(trans, rot)
+        assert coarse.peak_negative_added_mass_thrust == pytest.approx(-amass.min(), rel=2e-4)
+        assert coarse.peak_negative_drag_thrust == pytest.approx(max(-drag.min(), 0), abs=1e-6)
     translation = model.simulate(s.max_translational_velocity, 0.0)
     assert translation.peak_negative_drag_thrust == 0.0
     judged = _numbers(record)["added_mass_to_drag_thrust.pure_rotation"]["model"]
@@ -112,6 +115,20 @@ def test_v4_out_of_sample_counts_follow_the_tolerance(model):
         ]
         assert entry["reproduced"] == sum(within)
     assert validation.peak_meanings_out_of_sample(model, None) is None
+
+
+def test_v4_out_of_sample_repeats_the_cross_validation(model):
+    """The fold behind each candidate's out-of-sample V4 is the one the cross-validation
+    fitted: under the judged meaning, its predictions give the z the record stored."""
+    record = validation.fits_record()
+    oos = validation.peak_meanings_out_of_sample(model, record)
+    judged = oos["meanings"]["added_mass_to_drag_thrust"]["per_candidate"]
+    paper = {"pure_translation": 1.7, "pure_rotation": 0.5}
+    for candidate, predicted in zip(record["candidates"], judged, strict=True):
+        stored = candidate["out_of_sample"]["V4"]["z"]
+        for stroke, value in predicted["ratio"].items():
+            z = (value - paper[stroke]) / (0.15 * paper[stroke])
+            assert z == pytest.approx(stored[f"added_mass_to_drag_thrust.{stroke}"], abs=1e-6)
 
 
 def test_verdicts_and_counts_follow_the_tolerance(record):

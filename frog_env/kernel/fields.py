@@ -32,7 +32,10 @@ SUMMARY_FIELDS = {
     "peak_negative_thrust_time_frac": ("1", "peak_negative_thrust_time / stroke duration"),
     "peak_drag_thrust": ("N", "largest drag thrust (Eq. 1, both feet)"),
     "peak_added_mass_thrust": ("N", "largest added-mass thrust (Eq. 2)"),
-    "peak_negative_drag_thrust": ("N", "magnitude of the most negative drag thrust (0 if never)"),
+    "peak_negative_drag_thrust": (
+        "N",
+        "magnitude of the most negative drag thrust (0 if never negative)",
+    ),
     "peak_negative_added_mass_thrust": (
         "N",
         "magnitude of the most negative added-mass thrust (0 if never negative)",

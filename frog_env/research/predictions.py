@@ -157,6 +157,12 @@ def max_location_pct(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(undefined, np.nan, 100.0 * trans), np.where(undefined, np.nan, 100.0 * rot)
 
 
+def added_mass_to_drag_thrust(s):
+    """Row V4's ratio as judged (docs/model.md §7): each thrust's largest positive value,
+    from a stroke's (or batch's) summaries `s`."""
+    return s["peak_added_mass_thrust"] / s["peak_drag_thrust"]
+
+
 def added_mass_to_drag_peak_magnitude(s):
     """Row V4's ratio as docs/model.md §7 reads it: each thrust's largest excursion either
     way, max |T_amass| / max |T_drag|, from a stroke's (or batch's) summaries `s`."""
@@ -184,9 +190,7 @@ _PER_STROKE = {
     "positive_to_negative_thrust": lambda s, j, both: (
         s["peak_thrust"][:, j] / s["peak_negative_thrust"][:, j]
     ),
-    "added_mass_to_drag_thrust": lambda s, j, both: (
-        s["peak_added_mass_thrust"][:, j] / s["peak_drag_thrust"][:, j]
-    ),
+    "added_mass_to_drag_thrust": lambda s, j, both: added_mass_to_drag_thrust(s)[:, j],
     "added_mass_to_drag_peak_magnitude": lambda s, j, both: added_mass_to_drag_peak_magnitude(s)[
         :, j
     ],

@@ -19,7 +19,7 @@ from ..model import FrogModel
 from . import calibration, calibration_limits, sweeps, validation
 from .calibration_spec import CalibrationSpec, read_spec
 from .crossval import choice_cross_validated
-from .predictions import added_mass_to_drag_peak_magnitude
+from .predictions import added_mass_to_drag_peak_magnitude, added_mass_to_drag_thrust
 
 PLS_OUTPUTS = ("peak_velocity", "glide_velocity", "com_work", "joint_work", "efficiency")
 WORK_READINGS = ("absolute", "net")  # readings.work (docs/model.md §5)
@@ -70,7 +70,7 @@ def stroke_results(model: FrogModel, table) -> dict[str, dict[str, float]]:
         s["peak_velocity_pct_of_map_max"] = 100 * s["peak_velocity"] / peak_max
         s["glide_velocity_pct_of_map_max"] = 100 * s["glide_velocity"] / glide_max
         s["negative_to_positive_peak_thrust"] = s["peak_negative_thrust"] / s["peak_thrust"]
-        s["added_mass_to_drag_peak_thrust"] = s["peak_added_mass_thrust"] / s["peak_drag_thrust"]
+        s["added_mass_to_drag_thrust"] = float(added_mass_to_drag_thrust(s))
         s["added_mass_to_drag_peak_magnitude"] = float(added_mass_to_drag_peak_magnitude(s))
         out[name] = s
     return out
@@ -138,6 +138,23 @@ def shipped_fit(spec: CalibrationSpec, record: dict | None) -> dict | None:
         ):
             return c
     return None
+
+
+def bound_candidates(bound: dict) -> dict:
+    """The bound's fits (`frogswim calibrate --bound`, which no record holds) as candidates
+    of a cross-validation record, so that the report's table of every fit gives their
+    verdicts on every row beside the recorded ones."""
+    return {
+        "candidates": [
+            {
+                "targets": "paper",
+                "objective": objective,
+                "reading": f"{fit['reading']}, the bound's box",
+                "fit": {"parameters": fit["parameters"], "overrides": fit["overrides"]},
+            }
+            for objective, fit in bound.items()
+        ]
+    }
 
 
 def calibration_report(
@@ -266,6 +283,7 @@ def reproduction_record(
 
     bar.set_postfix_str("calibration")
     fits = calibration_report(model, starts=calibration_starts, samples=calibration_samples)
+    checked["fits"] += validation.fits_tables(model, bound_candidates(fits["bound"]), draws=draws)
     bar.update()
 
     bar.set_postfix_str("C_D sensitivity")

@@ -148,11 +148,18 @@ def drag_meanings(model: FrogModel, draws: int = 500) -> dict[str, Any]:
     }
 
 
+def _v4_numbers() -> dict[str, Any]:
+    """Row V4's published numbers by stroke."""
+    (row,) = [r for r in published_rows() if r.id == "V4"]
+    return {n.observable.partition(".")[2]: n for n in row.numbers}
+
+
 def peak_meanings(model: FrogModel) -> dict[str, Any]:
     """Row V4: the ratio of peak added-mass to peak drag thrust under each meaning of
     "peak" (`PEAK_MEANINGS`), on each of the row's strokes, beside the paper's values."""
-    (row,) = [r for r in published_rows() if r.id == "V4"]
-    paper = {n.observable.partition(".")[2]: n.paper for n in row.numbers}
+    numbers = _v4_numbers()
+    paper = {stroke: n.paper for stroke, n in numbers.items()}
+    judged = next(iter(numbers.values())).observable.partition(".")[0]
     names = [f"{m}.{s}" for m in PEAK_MEANINGS for s in paper]
     values = predict_batch(model, [], np.zeros((1, 0)), names, map_n=0)
     return {
@@ -161,7 +168,7 @@ def peak_meanings(model: FrogModel) -> dict[str, Any]:
             m: {
                 "label": label,
                 "description": text,
-                "judged": m == row.numbers[0].observable.partition(".")[0],
+                "judged": m == judged,
                 "ratio": {s: float(values[f"{m}.{s}"][0]) for s in paper},
             }
             for m, (label, text) in PEAK_MEANINGS.items()
@@ -176,8 +183,7 @@ def peak_meanings_out_of_sample(model: FrogModel, record: dict | None) -> dict[s
     predictions reproduce the row, and each of its numbers. None without a record."""
     if record is None:
         return None
-    (row,) = [r for r in published_rows() if r.id == "V4"]
-    by_stroke = {n.observable.partition(".")[2]: n for n in row.numbers}
+    by_stroke = _v4_numbers()
     predicted = {m: [] for m in PEAK_MEANINGS}
     for candidate in record["candidates"]:
         fold = {"overrides": candidate["fit"]["overrides"]} | candidate["out_of_sample"]["V4"]
