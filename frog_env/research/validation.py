@@ -28,7 +28,7 @@ from .sweeps import DRAG_MEANINGS, drag_coefficient_sensitivity
 
 VERDICTS = ("reproduced", "off", "not reproducible")
 # Row V4's "peak": each candidate meaning (an observable, stroke by stroke) -> (label,
-# description), the judged first.
+# description); the one judged is the observable of V4's numbers in published.yaml.
 PEAK_MEANINGS = {
     "added_mass_to_drag_thrust": ("positive peaks", "each thrust's largest positive value"),
     "added_mass_to_drag_peak_magnitude": (
