@@ -19,6 +19,7 @@ from frog_env.research import (
     calibration_report,
     crossval,
     predictions,
+    reproduce,
     solvers,
     validation,
 )
@@ -559,3 +560,29 @@ def test_the_choice_breaks_ties_as_the_winner_is_ranked():
     table = {"X": [9.0, 0.2, 1.8], "Y": [0.0, 1.0, 1.0]}
     record = _choice_record(table, winner="Y")
     assert crossval.choice_cross_validated(record)["picks"]["g0"].endswith("Y")
+
+
+def test_v4_at_the_setting_of_the_most_rows(model):
+    """The shipped row bounds' greedy setting, set up again from its record: V4 under the
+    judged meaning is not among the rows it holds, so there it is off; and under each
+    meaning its ratio is the one `predict` computes for that meaning's observable at the
+    same setting (in its batch with the 33 x 33 map, not the named strokes alone)."""
+    bounds = reproduce.row_bounds_record()
+    found = reproduce.most_rows_peak_meanings(model, bounds)
+    assert (
+        found["rows"] == len(bounds["_most_found"]["rows"])
+        and "V4" not in bounds["_most_found"]["rows"]
+    )
+    fit = bounds["_most_found"]["added"][-1]
+    there = calibration.with_parameters(
+        model,
+        read_spec().readings[found["reading"]].overrides,
+        list(fit["parameters"]),
+        list(fit["parameters"].values()),
+    )
+    values = predictions.predict(there, draws=2)
+    for observable, entry in found["meanings"].items():
+        for stroke, ratio in entry["ratio"].items():
+            assert ratio == pytest.approx(values[f"{observable}.{stroke}"], rel=1e-12)
+    judged = next(e for e in found["meanings"].values() if e["judged"])
+    assert any(abs(judged["ratio"][s] - p) > 0.15 * p for s, p in found["paper"].items())

@@ -149,7 +149,7 @@ def bound_candidates(bound: dict) -> dict:
             {
                 "targets": "paper",
                 "objective": objective,
-                "reading": f"{fit['reading']}, the bound's box",
+                "reading": "decisions, the bound's box",  # calibration_bound's reading
                 "fit": {"parameters": fit["parameters"], "overrides": fit["overrides"]},
             }
             for objective, fit in bound.items()
@@ -216,6 +216,24 @@ def row_bounds_record() -> dict | None:
     """The shipped record of `frogswim calibrate --row-bounds` (None if absent)."""
     path = Path(str(resources.files("frog_env") / "data" / "row_bounds.json"))
     return json.loads(path.read_text()) if path.exists() else None
+
+
+def most_rows_peak_meanings(model: FrogModel, bounds: dict | None) -> dict | None:
+    """Row V4 under each meaning of "peak" at the setting the row bounds' greedy search
+    found to hold the most rows (None without one)."""
+    found = (bounds or {}).get("_most_found")
+    if not found or not found["added"]:
+        return None
+    fit = found["added"][-1]
+    setting = calibration.with_parameters(
+        model,
+        read_spec().readings[found["reading"]].overrides,
+        list(fit["parameters"]),
+        list(fit["parameters"].values()),
+    )
+    return {"rows": len(found["rows"]), "reading": found["reading"]} | validation.peak_meanings(
+        setting
+    )
 
 
 def elasticity_table(model: FrogModel, sampled: dict) -> dict:
@@ -300,6 +318,7 @@ def reproduction_record(
         "config": model.config.to_dict(),
         "validation": checked,
         "row_bounds": row_bounds_record(),
+        "most_rows_peak_meanings": most_rows_peak_meanings(model, row_bounds_record()),
         "kinematics": calibration_limits.kinematic_plausibility(model),
         "targets": [
             {

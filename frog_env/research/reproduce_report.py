@@ -55,6 +55,25 @@ STROKE_KEYS = (
 WORK_COLUMNS = ("com_work", "joint_work", "efficiency")
 
 
+def _most_rows_peak_lines(found: dict | None) -> list[str]:
+    """Row V4 under each meaning of "peak" at the setting holding the most rows."""
+    if found is None:
+        return []
+    ratios = "; ".join(
+        f"{e['label']}{' (judged)' if e['judged'] else ''} "
+        + " and ".join(f"{value:.3f}" for value in e["ratio"].values())
+        for e in found["meanings"].values()
+    )
+    strokes = " and ".join(s.replace("_", " ") for s in found["paper"])
+    return [
+        "",
+        f"At the setting that holds the most rows ({found['rows']}, under {found['reading']}), "
+        f"row V4 ({strokes}; the paper "
+        + " and ".join(f"{v:g}" for v in found["paper"].values())
+        + f') under each meaning of "peak": {ratios}.',
+    ]
+
+
 def readings_markdown(w: dict) -> list[str]:
     readings = [r for r in w if r != "paper"]
     lines = [
@@ -157,6 +176,7 @@ def report_markdown(r: dict) -> str:
     lines += ["", "### Each fit `frogswim calibrate` offers", ""]
     lines += validation_report.fits_markdown(v)
     lines += calibration_report.row_bounds_markdown(r["row_bounds"], v["rows"])
+    lines += _most_rows_peak_lines(r["most_rows_peak_meanings"])
     lines += calibration_report.kinematics_markdown(r["kinematics"])
     lines += calibration_report.calibration_markdown(r["calibration"])
     lines += ["", "## The Fig. 5 and 6 strokes (from rest, phase 0)", ""]
