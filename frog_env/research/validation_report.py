@@ -155,17 +155,18 @@ def _peak_out_of_sample(meanings: dict) -> str:
         return "No record of `frogswim calibrate --cross-validate`: no out-of-sample test of V4."
     parts = []
     for m, entry in oos["meanings"].items():
-        ranges = ", ".join(
-            f"{s.replace('_', ' ')} {entry['within_by_stroke'][s]}, {lo:.3f}-{hi:.3f}"
+        strokes = "; ".join(
+            f"{s.replace('_', ' ')} {entry['within_by_stroke'][s]}, predicting {lo:.3f}-{hi:.3f}"
             for s, (lo, hi) in entry["range"].items()
         )
         label = meanings["meanings"][m]["label"]
-        parts.append(f"{entry['reproduced']} under the {label} ({ranges})")
+        parts.append(
+            f"under the {label}, {entry['reproduced']} reproduce the row (within tolerance: "
+            f"{strokes})"
+        )
     return (
-        f"Out of sample, each of the {oos['candidates']} recorded candidates' fit without V4 "
-        "(calibration_fits.json) reproduces the row for: "
-        + "; ".join(parts)
-        + " (each stroke: the candidates within its tolerance, and the range predicted)."
+        f"Out of sample, by each of the {oos['candidates']} recorded candidates' fit without V4 "
+        "(calibration_fits.json): " + "; ".join(parts) + "."
     )
 
 
