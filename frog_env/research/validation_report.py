@@ -114,6 +114,26 @@ def _fits_text(record: dict) -> list[str]:
     return lines
 
 
+def _stroke_table_text(strokes, rows, digits: int) -> list[str]:
+    """A plain-text table of candidate meanings: a column a stroke, a line a meaning (`rows`:
+    (its value by stroke, its text))."""
+    lines = ["".join(f"{s.replace('_', ' '):>17}" for s in strokes) + "  meaning"]
+    for values, text in rows:
+        lines.append("".join(f"{values[s]:>17.{digits}f}" for s in strokes) + f"  {text}")
+    return lines
+
+
+def _stroke_table_markdown(strokes, rows, digits: int) -> list[str]:
+    """The same table in markdown."""
+    lines = [
+        "| meaning | " + " | ".join(s.replace("_", " ") for s in strokes) + " |",
+        "| --- |" + " --- |" * len(strokes),
+    ]
+    for values, text in rows:
+        lines.append(f"| {text} | " + " | ".join(f"{values[s]:.{digits}f}" for s in strokes) + " |")
+    return lines
+
+
 def _drag_text(meanings: dict) -> list[str]:
     """V12's candidate meanings of "net drag": their coefficient of variation per stroke."""
     d, strokes = meanings["draws"], _strokes(meanings)
@@ -121,12 +141,9 @@ def _drag_text(meanings: dict) -> list[str]:
         "",
         f'V12\'s "net drag", each candidate meaning: its coefficient of variation (%) over '
         f"{d['n']} draws of the foot's C_D ~ U({d['low']:g}, {d['high']:g}); the paper: <2 %",
-        "".join(f"{s.replace('_', ' '):>17}" for s in strokes) + "  meaning",
     ]
-    for entry in meanings["meanings"].values():
-        cells = "".join(f"{entry['cv_pct'][s]:>17.2f}" for s in strokes)
-        lines.append(f"{cells}  {entry['description']}")
-    return lines
+    rows = [(e["cv_pct"], e["description"]) for e in meanings["meanings"].values()]
+    return lines + _stroke_table_text(strokes, rows, 2)
 
 
 def _peak_text(meanings: dict) -> list[str]:
@@ -136,16 +153,17 @@ def _peak_text(meanings: dict) -> list[str]:
         "",
         'V4\'s "peak added mass to peak drag thrust ratio", each meaning of "peak"; the paper: '
         + ", ".join(f"{v:g} ({s.replace('_', ' ')})" for s, v in paper.items()),
-        "".join(f"{s.replace('_', ' '):>17}" for s in paper) + "  meaning",
     ]
-    for entry in meanings["meanings"].values():
-        cells = "".join(f"{entry['ratio'][s]:>17.3f}" for s in paper)
-        lines.append(f"{cells}  {_peak_label(entry)}: {entry['description']}")
-    return lines + [_peak_out_of_sample(meanings)]
+    rows = _peak_rows(meanings)
+    return lines + _stroke_table_text(paper, rows, 3) + [_peak_out_of_sample(meanings)]
 
 
-def _peak_label(entry: dict) -> str:
-    return entry["label"] + (" (judged)" if entry["judged"] else "")
+def _peak_rows(meanings: dict) -> list[tuple[dict, str]]:
+    """V4's meanings as table rows: (the ratio by stroke, the meaning in words)."""
+    return [
+        (e["ratio"], e["label"] + (" (judged)" if e["judged"] else "") + f": {e['description']}")
+        for e in meanings["meanings"].values()
+    ]
 
 
 def _peak_out_of_sample(meanings: dict) -> str:
@@ -176,14 +194,11 @@ def peak_markdown(meanings: dict) -> list[str]:
         'Row V4, the paper\'s "peak added mass to peak drag thrust ratio", under each meaning '
         'of "peak" (docs/model.md §7).',
         "",
-        "| meaning | " + " | ".join(s.replace("_", " ") for s in paper) + " |",
-        "| --- |" + " --- |" * len(paper),
-        "| the paper | " + " | ".join(f"{v:g}" for v in paper.values()) + " |",
     ]
-    for entry in meanings["meanings"].values():
-        cells = " | ".join(f"{entry['ratio'][s]:.3f}" for s in paper)
-        lines.append(f"| {_peak_label(entry)}: {entry['description']} | {cells} |")
-    return lines + ["", _peak_out_of_sample(meanings)]
+    rows = _peak_rows(meanings)
+    table = _stroke_table_markdown(paper, rows, 3)
+    paper_row = "| the paper | " + " | ".join(f"{v:g}" for v in paper.values()) + " |"
+    return lines + table[:2] + [paper_row] + table[2:] + ["", _peak_out_of_sample(meanings)]
 
 
 def table_markdown(record: dict) -> list[str]:
@@ -230,13 +245,9 @@ def drag_markdown(meanings: dict) -> list[str]:
         f"{d['high']:g}), seed {d['seed']}): the coefficient of variation (%) of each "
         'candidate meaning of its "net drag", per stroke. The paper says "<2%".',
         "",
-        "| meaning | " + " | ".join(s.replace("_", " ") for s in strokes) + " |",
-        "| --- |" + " --- |" * len(strokes),
     ]
-    for entry in meanings["meanings"].values():
-        cells = " | ".join(f"{entry['cv_pct'][s]:.2f}" for s in strokes)
-        lines.append(f"| {entry['description']} | {cells} |")
-    return lines
+    rows = [(e["cv_pct"], e["description"]) for e in meanings["meanings"].values()]
+    return lines + _stroke_table_markdown(strokes, rows, 2)
 
 
 def fits_markdown(record: dict) -> list[str]:
