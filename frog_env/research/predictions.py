@@ -164,8 +164,9 @@ def added_mass_to_drag_thrust(s):
 
 
 def added_mass_to_drag_peak_magnitude(s):
-    """Row V4's ratio as docs/model.md §7 reads it: each thrust's largest excursion either
-    way, max |T_amass| / max |T_drag|, from a stroke's (or batch's) summaries `s`."""
+    """Row V4's ratio under docs/model.md §7's other reading: each thrust's largest
+    excursion either way, max |T_amass| / max |T_drag|, from a stroke's (or batch's)
+    summaries `s`."""
     return np.maximum(s["peak_added_mass_thrust"], s["peak_negative_added_mass_thrust"]) / (
         np.maximum(s["peak_drag_thrust"], s["peak_negative_drag_thrust"])
     )
@@ -191,9 +192,9 @@ _PER_STROKE = {
         s["peak_thrust"][:, j] / s["peak_negative_thrust"][:, j]
     ),
     "added_mass_to_drag_thrust": lambda s, j, both: added_mass_to_drag_thrust(s)[:, j],
-    "added_mass_to_drag_peak_magnitude": lambda s, j, both: added_mass_to_drag_peak_magnitude(s)[
-        :, j
-    ],
+    "added_mass_to_drag_peak_magnitude": (
+        lambda s, j, both: added_mass_to_drag_peak_magnitude(s)[:, j]
+    ),
     "peak_thrust_time_frac": lambda s, j, both: s["peak_thrust_time_frac"][:, j],
 }
 
