@@ -13,7 +13,7 @@ shipped:
   targets: all
   objective: least_squares
   reading: body_velocity
-  score: {mean_error: 0.900, rms_error: 1.153, reproduced: 12, groups: 20}
+  score: {mean_error: 0.817, rms_error: 1.106, reproduced: 12, groups: 20}
   reason: >-
     Least squares to every published number under the body-point velocity reading predicts
     the rows it did not see best of the 32 candidates: mean out-of-sample error 0.900

@@ -10,25 +10,25 @@ body:
   length: 0.061                # 6.1 cm snout-vent length, likewise
   # Calibrated (configs/calibration.yaml's shipped fit: least squares to every number the
   # paper prints, reading body_velocity, chosen by cross-validation; docs/calibration.md):
-  # 2.03 cm^2, e.g. an ellipse of 2.0 x 1.3 cm, near the box's lower end (2 cm^2).
-  frontal_area: 2.03028e-4
+  # 2.07 cm^2, e.g. an ellipse of 2.0 x 1.32 cm, near the box's lower end (2 cm^2).
+  frontal_area: 2.07223e-4
   drag_coefficient: 0.14       # C_D,body (docs/model.md §1.1)
   added_mass_coefficient: 0.2  # C_amass (docs/model.md §1.1)
 
 foot:
   # Half-widths (mid-axis to edge, docs/model.md §1.3 decision) of the webbed foot, and its length:
-  # calibrated (the shipped fit, as frontal_area). A 2.0 mm wide heel, a 3.1 cm web at the toe
-  # tips and 3.1 cm of foot (the measured tip speed 2.3 m/s at 60 rad/s would give 3.83 cm).
-  base_half_width: 0.00100938
-  tip_half_width: 0.0156754
-  length: 0.0313240
+  # calibrated (the shipped fit, as frontal_area). A 2.1 mm wide heel, a 3.1 cm web at the toe
+  # tips and 3.2 cm of foot (the measured tip speed 2.3 m/s at 60 rad/s would give 3.83 cm).
+  base_half_width: 0.00107153
+  tip_half_width: 0.0152893
+  length: 0.0318069
   drag_coefficient: 2.0        # C_D of a flat plate, top of the paper's 1.1-2.0 range
 
 stroke:
-  # Calibrated (the shipped fit): 48.0 ms. At V_t,max the amplitude A_t = 2 t V_t / pi is
-  # 2.4 cm, and at W_r,max A_r = 2 t W_r / pi is 105 deg; within the stroke the foot
-  # travels and turns tanh(pi/2) = 0.92 of them, 2.2 cm aft and 96 deg.
-  duration: 0.0480082
+  # Calibrated (the shipped fit): 48.8 ms. At V_t,max the amplitude A_t = 2 t V_t / pi is
+  # 2.5 cm, and at W_r,max A_r = 2 t W_r / pi is 107 deg; within the stroke the foot
+  # travels and turns tanh(pi/2) = 0.92 of them, 2.3 cm aft and 98 deg.
+  duration: 0.0487786
   max_translational_velocity: 0.8   # V_t,max, the largest measured in live frogs (docs/model.md §2.6)
   max_rotational_velocity: 60.0     # W_r,max, likewise
   lateral_ratio: 0.0                # lambda = v_l / v_t (docs/model.md §2.5 decision: 0, as the paper)

@@ -91,9 +91,9 @@ rows:
       a peak added mass to peak drag thrust ratio of 1.7, as opposed to a ratio of 0.5 in the
       pure rotational case
     numbers:
-      - {observable: added_mass_to_drag_thrust.pure_translation, claim: value, paper: 1.7, unit: "1", tolerance: relative,
-         words: "each peak read as the thrust's largest positive value, the reading the shipped fit was fitted and cross-validated under; the paper does not say which, and the largest excursion either way is listed beside it (docs/model.md §7)"}
-      - {observable: added_mass_to_drag_thrust.pure_rotation, claim: value, paper: 0.5, unit: "1", tolerance: relative}
+      - {observable: added_mass_to_drag_peak_magnitude.pure_translation, claim: value, paper: 1.7, unit: "1", tolerance: relative,
+         words: "each peak read as the thrust's largest excursion either way (docs/model.md §7): the added-mass thrust swings both ways, and the paper writes 'peak positive' or 'peak negative' where it means one sign (V2, V3); the positive peaks are listed beside it"}
+      - {observable: added_mass_to_drag_peak_magnitude.pure_rotation, claim: value, paper: 0.5, unit: "1", tolerance: relative}
   V5:
     quantity: time of peak thrust, pure translation / pure rotation, fraction of the stroke
     quote: a corresponding shift in the timing of peak thrust from 0.33 to 0.36s

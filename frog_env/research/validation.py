@@ -30,11 +30,11 @@ VERDICTS = ("reproduced", "off", "not reproducible")
 # Row V4's "peak": each candidate meaning (an observable, stroke by stroke) -> (label,
 # description); the one judged is the observable of V4's numbers in published.yaml.
 PEAK_MEANINGS = {
-    "added_mass_to_drag_thrust": ("positive peaks", "each thrust's largest positive value"),
     "added_mass_to_drag_peak_magnitude": (
         "largest excursions",
         "each thrust's largest excursion either way, positive or negative",
     ),
+    "added_mass_to_drag_thrust": ("positive peaks", "each thrust's largest positive value"),
 }
 # How far off a number is that the model cannot compute, in tolerance units (the fits'
 # frog_env.research.calibration.INFEASIBLE_Z).
