@@ -109,14 +109,14 @@ _register(id="FrogSwim-v0", **_ENTRY_POINTS)
 # an error of 2 % of the target speed. Computed by `python benchmarks/grid_optima.py`
 # (`--check` compares; tests/test_first_hour.py recomputes them from the model).
 REWARD_THRESHOLDS = {
-    "peak_velocity": 0.9927,
-    "glide_velocity": 0.6788,
-    "efficiency": 0.2815,
-    "distance": 0.02887,
+    "peak_velocity": 1.008,
+    "glide_velocity": 0.6954,
+    "efficiency": 0.283,
+    "distance": 0.02993,
     "target_speed": -0.01,
-    "cost_peak_velocity": 0.2712,
-    "cost_glide_velocity": 0.2712,
-    "power_limited_peak_velocity": 0.7604,
+    "cost_peak_velocity": 0.278,
+    "cost_glide_velocity": 0.278,
+    "power_limited_peak_velocity": 0.7672,
 }
 
 

@@ -346,11 +346,10 @@ def test_shipped_config_is_the_recorded_cross_validation_winner(model):
     json.dumps(record)
 
 
-def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
-    """A held row stays within its tolerance (an excess counts a hundred-fold); rows that
-    cannot be brought in with the held ones are then fitted together (a minimax over both
-    rows' numbers is at least each row's own, whose numbers it includes); and the greedy
-    search's setting reproduces its rows when the report's own validation measures them.
+def test_row_bounds_hold_the_kept_rows(model):
+    """A held row stays within its tolerance (an excess counts a hundred-fold); a row that
+    cannot be brought in with the held ones stays apart; and the greedy search's setting
+    reproduces its rows when the report's own validation measures them.
     Under `work_net` the kept joint-work share (V9) does not hold, so that reading is never
     the held one, however close it brings the row, and its greedy search counts nothing."""
     spec = read_spec()
@@ -365,23 +364,33 @@ def test_row_bounds_hold_the_kept_rows_and_fit_rows_together(model):
         assert bounds[row]["error"] <= held["error"] + 1e-9
     held = {r: bounds[r]["with_the_reproduced_rows"] for r in ("T4", "V4", "V12")}
     apart = [r for r, fit in held.items() if fit["objective"] > 1]
-    assert apart == ["V4", "V12"]
-    together = bounds["_together"]
-    assert together["error"] >= max(bounds[r]["error"] for r in apart) - 1e-6
-    assert set(together["readings"]["body_velocity"]["numbers"]) == {
-        n.observable for r in published_rows() if r.id in apart for n in r.numbers
-    }
+    assert apart == ["V12"] and "_together" not in bounds  # a row apart is fitted alone
     found = bounds["_most_found"]
-    assert found["rows"] == [*kept, "T4"] and found["reading"] == "body_velocity"
+    assert found["rows"] == [*kept, "V4", "T4"] and found["reading"] == "body_velocity"
     fit = found["added"][-1]
     overrides = spec.readings[found["reading"]].overrides
     keys, values = list(fit["parameters"]), list(fit["parameters"].values())
     there = calibration.with_parameters(model, overrides, keys, values)
     errors = {r["id"]: r["error"] for r in validation.table(there)["rows"]}
     assert errors["T4"] == pytest.approx(fit["error"], abs=1e-6) and errors["T4"] <= 1.0
-    kept_worst = max(errors[r] for r in kept)
+    kept_worst = max(errors[r] for r in [*kept, "V4"])
     assert kept_worst == pytest.approx(fit["kept_worst"], abs=1e-6) and kept_worst <= 1.0
-    assert found["rows_by_reading"] == {"body_velocity": len(kept) + 1, "work_net": None}
+    assert found["rows_by_reading"] == {"body_velocity": len(kept) + 2, "work_net": None}
+
+
+def test_rows_apart_are_fitted_together(model):
+    """Under `work_net` the held joint-work share (V9) does not hold, so no row joins it and
+    every row is apart; the rows apart are then fitted together, alone: a minimax over both
+    rows' numbers is at least each row's own, whose numbers it includes."""
+    bounds = calibration_limits.row_bounds(
+        model, read_spec(), ["T4", "V12"], ["V9"], readings=["work_net"], starts=1, samples=64
+    )
+    together = bounds["_together"]
+    assert together["rows"] == ["T4", "V12"]
+    assert together["error"] >= max(bounds[r]["error"] for r in ("T4", "V12")) - 1e-6
+    assert set(together["readings"]["work_net"]["numbers"]) == {
+        n.observable for r in published_rows() if r.id in ("T4", "V12") for n in r.numbers
+    }
 
 
 @pytest.mark.parametrize(
@@ -564,15 +573,13 @@ def test_the_choice_breaks_ties_as_the_winner_is_ranked():
 
 def test_v4_at_the_setting_of_the_most_rows(model):
     """The shipped row bounds' greedy setting, set up again from its record: V4 under the
-    judged meaning is not among the rows it holds, so there it is off; and under each
-    meaning its ratio is the one `predict` computes for that meaning's observable at the
-    same setting (in its batch with the 33 x 33 map, not the named strokes alone)."""
+    judged meaning is within tolerance there exactly when it is among the rows the setting
+    holds; and under each meaning its ratio is the one `predict` computes for that meaning's
+    observable at the same setting (in its batch with the 33 x 33 map, not the named
+    strokes alone)."""
     bounds = reproduce.row_bounds_record()
     found = reproduce.most_rows_peak_meanings(model, bounds)
-    assert (
-        found["rows"] == len(bounds["_most_found"]["rows"])
-        and "V4" not in bounds["_most_found"]["rows"]
-    )
+    assert found["rows"] == len(bounds["_most_found"]["rows"])
     fit = bounds["_most_found"]["added"][-1]
     there = calibration.with_parameters(
         model,
@@ -585,4 +592,5 @@ def test_v4_at_the_setting_of_the_most_rows(model):
         for stroke, ratio in entry["ratio"].items():
             assert ratio == pytest.approx(values[f"{observable}.{stroke}"], rel=1e-12)
     judged = next(e for e in found["meanings"].values() if e["judged"])
-    assert any(abs(judged["ratio"][s] - p) > 0.15 * p for s, p in found["paper"].items())
+    within = all(abs(judged["ratio"][s] - p) <= 0.15 * p for s, p in found["paper"].items())
+    assert within == ("V4" in bounds["_most_found"]["rows"])

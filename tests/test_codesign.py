@@ -9,7 +9,8 @@ from frog_env import objectives
 from frog_env.cli import main
 from frog_env.research import codesign
 
-SMALL = dict(shape_grid=(7, 5), stroke_grid=(5, 5, 5))
+# A coarse shape grid; the stroke search as shipped (a 5 x 5 x 5 start stalls on the cap's ridge).
+SMALL = dict(shape_grid=(7, 5), stroke_grid=codesign.STROKE_GRID)
 
 
 @pytest.fixture(scope="module")

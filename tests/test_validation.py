@@ -98,8 +98,11 @@ def test_v4_under_both_meanings_from_a_series_ten_times_finer(model, record):
         assert coarse.peak_negative_drag_thrust == pytest.approx(max(-drag.min(), 0), abs=1e-6)
     translation = model.simulate(s.max_translational_velocity, 0.0)
     assert translation.peak_negative_drag_thrust == 0.0
-    judged = _numbers(record)["added_mass_to_drag_thrust.pure_rotation"]["model"]
-    assert judged == meanings["added_mass_to_drag_thrust"]["ratio"]["pure_rotation"]
+    (judged,) = [m for m, e in meanings.items() if e["judged"]]
+    assert (
+        _numbers(record)[f"{judged}.pure_rotation"]["model"]
+        == (meanings[judged]["ratio"]["pure_rotation"])
+    )
 
 
 def test_v4_out_of_sample_counts_follow_the_tolerance(model):
@@ -122,13 +125,14 @@ def test_v4_out_of_sample_repeats_the_cross_validation(model):
     fitted: under the judged meaning, its predictions give the z the record stored."""
     record = validation.fits_record()
     oos = validation.peak_meanings_out_of_sample(model, record)
-    judged = oos["meanings"]["added_mass_to_drag_thrust"]["per_candidate"]
+    (judged,) = [m for m, e in validation.peak_meanings(model)["meanings"].items() if e["judged"]]
     paper = {"pure_translation": 1.7, "pure_rotation": 0.5}
-    for candidate, predicted in zip(record["candidates"], judged, strict=True):
+    per_candidate = oos["meanings"][judged]["per_candidate"]
+    for candidate, predicted in zip(record["candidates"], per_candidate, strict=True):
         stored = candidate["out_of_sample"]["V4"]["z"]
         for stroke, value in predicted["ratio"].items():
             z = (value - paper[stroke]) / (0.15 * paper[stroke])
-            assert z == pytest.approx(stored[f"added_mass_to_drag_thrust.{stroke}"], abs=1e-6)
+            assert z == pytest.approx(stored[f"{judged}.{stroke}"], abs=1e-6)
 
 
 def test_verdicts_and_counts_follow_the_tolerance(record):

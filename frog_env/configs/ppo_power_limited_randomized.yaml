@@ -1,7 +1,7 @@
 # PPO on FrogSwim-v0 over a randomised population of frogs (domain randomisation): each
 # episode's frog has its own foot length and body mass, drawn from about +-20 % of the
 # calibrated ones, and observes them (normalised); one stroke from rest. The reward is speed
-# under a peak joint power cap (2.18 W, half the calibrated frog's reference stroke's), whose
+# under a peak joint power cap (2.23 W, half the calibrated frog's reference stroke's), whose
 # best stroke moves with the frog: a long-footed frog swimming the calibrated frog's best
 # stroke exceeds the cap. (Peak velocity alone would not need the population: its best
 # stroke is the same corner of the action box for every frog.)
@@ -12,7 +12,7 @@ FrogSwim-v0:
     reward: power_limited_peak_velocity
     strokes: 1
     randomize:
-      foot.length: [0.0251, 0.0376]   # m, 0.8-1.2 x the calibrated 0.0313
+      foot.length: [0.0254, 0.0382]   # m, 0.8-1.2 x the calibrated 0.0318
       body.mass: [0.0204, 0.0306]     # kg, 0.8-1.2 x the calibrated 0.0255
     observe_params: true
   n_envs: 16

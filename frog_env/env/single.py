@@ -129,14 +129,14 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
 
     | reward                        | grid optimum | at trans, rot, phase | reward_threshold |
     |-------------------------------|--------------|----------------------|------------------|
-    | `peak_velocity`               | 1.013 m/s    | 0.80, 60, -0.05      | 0.9927           |
-    | `glide_velocity`              | 0.6927 m/s   | 0.80, 60, +0.35      | 0.6788           |
-    | `efficiency`                  | 0.2872       | 0.475, 60, -0.15     | 0.2815           |
-    | `distance`                    | 0.02946 m    | 0.80, 60, -0.15      | 0.02887          |
+    | `peak_velocity`               | 1.029 m/s    | 0.80, 60, -0.05      | 1.008            |
+    | `glide_velocity`              | 0.7096 m/s   | 0.80, 60, +0.30      | 0.6954           |
+    | `efficiency`                  | 0.2888       | 0.45, 60, -0.15      | 0.283            |
+    | `distance`                    | 0.03054 m    | 0.80, 60, -0.15      | 0.02993          |
     | `target_speed`                | 0 (met)      | a surface of strokes | -0.01 (2 % of it)|
-    | `cost_peak_velocity`          | 0.2768 m/s   | 0.15, 60, +0.40      | 0.2712           |
-    | `cost_glide_velocity`         | 0.2768 m/s   | 0.15, 60, +0.40      | 0.2712           |
-    | `power_limited_peak_velocity` | 0.7759 m/s   | 0.80, 56.25, +0.25   | 0.7604           |
+    | `cost_peak_velocity`          | 0.2836 m/s   | 0.15, 60, +0.40      | 0.278            |
+    | `cost_glide_velocity`         | 0.2836 m/s   | 0.15, 60, +0.40      | 0.278            |
+    | `power_limited_peak_velocity` | 0.7829 m/s   | 0.80, 60, +0.30      | 0.7672           |
 
     `economy` has no variant: its optimum is the grid's smallest stroke (economy grows
     without bound as the stroke vanishes); nor have the episode rewards, whose optimum
@@ -196,7 +196,7 @@ class FrogSwimEnv(FrogSwimTask, gym.Env):
     inside Gymnasium (`AttributeError`); `FrogSwimEnv(render_mode=...)` is checked here.
     (1) in [0, 10]; 0 with `glide_action`. (2) of the frog at the stroke's end. (3) in
     [-0.5, 0.5]; action 2 then ignored. (4) in watts, a peak joint power; None: half the
-    reference stroke's peak joint power P_ref (4.36 W at the shipped config, so 2.18 W;
+    reference stroke's peak joint power P_ref (4.46 W at the shipped config, so 2.23 W;
     `objectives.reference_stroke(model).peak_joint_power`). docs/biology.md gives caps as
     fractions f of P_ref: pass `power_cap=f * P_ref`. (5) a
     stroke-and-glide rhythm. (6) in (0, 10]. (7) physical config keys (Starting State), each

@@ -66,6 +66,13 @@ def in_box(foot: dict) -> np.ndarray:
     return np.asarray(inside)
 
 
+def _share(foot: dict):
+    """The share of the width at the ankle, a / (a + b), of each foot."""
+    return foot["foot.base_half_width"] / (
+        foot["foot.base_half_width"] + foot["foot.tip_half_width"]
+    )
+
+
 def area(foot: dict):
     """The foot's area c (a + b), m^2 (one foot)."""
     return foot["foot.length"] * (foot["foot.base_half_width"] + foot["foot.tip_half_width"])
@@ -268,6 +275,7 @@ def codesign(
             [[lengths[0], BASE_SHARE[0], *stroke_low], [lengths[-1], BASE_SHARE[1], *stroke_high]]
         )
         start = np.array([length[top], share[top], *where[top]])
+        calibrated_at = [float(calibrated["foot.length"][0]), float(_share(calibrated)[0])]
 
         def to_design(x):
             foot = foot_of(x[0], calibrated_area / x[0], x[1])
@@ -280,19 +288,28 @@ def codesign(
             ]
         )
         start = np.array([length[top], foot_area[top], share[top], *where[top]])
+        calibrated_at = [
+            float(calibrated["foot.length"][0]),
+            calibrated_area,
+            float(_share(calibrated)[0]),
+        ]
 
         def to_design(x):
             foot = foot_of(x[0], x[1] / x[0], x[2])
             return (foot if in_box(foot) else None), x[3:]
 
-    x, value, evaluations = _polish(model, of, work, to_design, start, box)
-    optimum_foot, optimum_stroke = to_design(x)
     # The calibrated foot at its own best stroke: the same search over the stroke alone.
     own, own_stroke = _best_strokes(model, of, work, calibrated, stroke_grid, lambda n: None)
     stroke_box = np.array([stroke_low, stroke_high])
     s, own_value, own_evaluations = _polish(
         model, of, work, lambda s: (calibrated, s), own_stroke[0], stroke_box
     )
+    # The calibrated foot is one of the designs: the polish starts from it where it beats
+    # the shape grid's best, so the optimum is never below it.
+    if own_value > grid_value:
+        start = np.clip([*calibrated_at, *s], box[0], box[1])
+    x, value, evaluations = _polish(model, of, work, to_design, start, box)
+    optimum_foot, optimum_stroke = to_design(x)
     bar.update()
     bar.close()
     optimum = _design_record(optimum_foot, optimum_stroke, value)
