@@ -12,7 +12,9 @@ is cross-validated as it ships and with one thing changed:
   frog_env/data/published.yaml's `repeats`), which the shipped fit only judges.
 
 The run as shipped must give the shipped record's score (frog_env/data/calibration_fits.json):
-it is the check that the variants are measured alike.
+it is the check that the variants are measured alike. Each variant's change against it is
+paired over the rows: the mean change of a row's out-of-sample error, with its standard
+error over the rows.
 
     python benchmarks/calibration_alternatives.py [--workers 2]
 """
@@ -23,6 +25,8 @@ import argparse
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
 
 from frog_env.model import load_model
 from frog_env.research import crossval, validation
@@ -80,15 +84,19 @@ def main() -> None:
     print(f"{name}, leave-one-row-out (errors in tolerance units; 1 = the edge of agreement)")
     print(
         f"{'variant':27s} {'mean error':>10s} {'RMS':>6s} {'out of sample':>13s} "
-        f"{'in sample':>9s} {'s':>5s}  off out of sample"
+        f"{'in sample':>9s} {'vs shipped':>15s} {'s':>5s}  off out of sample"
     )
+    base = results["as shipped"]["out_of_sample"]
     for variant, c in results.items():
         score = c["score"]
         off = [f"{g} {e['error']:.2f}" for g, e in c["out_of_sample"].items() if e["error"] > 1]
+        # Paired over the rows: the mean change of a row's error, +- its standard error.
+        change = np.array([e["error"] - base[g]["error"] for g, e in c["out_of_sample"].items()])
+        spread = change.std(ddof=1) / np.sqrt(len(change))
         print(
             f"{variant:27s} {score['mean_error']:10.3f} {score['rms_error']:6.3f} "
             f"{score['reproduced']:>7d} / {score['groups']:<3d} {c['fit']['reproduced']:9d} "
-            f"{c['seconds']:5.0f}  {', '.join(off)}"
+            f"{change.mean():+7.3f} +- {spread:.3f} {c['seconds']:5.0f}  {', '.join(off)}"
         )
     wide = results["the bound's wider box"]["fit"]
     print(f"the wider box's full fit: {json.dumps(wide['parameters'])}")

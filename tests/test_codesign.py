@@ -70,6 +70,39 @@ def test_the_record_is_the_models_own_value_of_its_designs(model, capped):
     assert capped["calibrated_over_optimum"] <= 1.0
 
 
+@pytest.mark.slow
+def test_the_optimum_is_not_beaten_along_the_heels_bound(model):
+    """The capped optimum (the shipped grids) against the same-area feet with the heel a on
+    its lower bound, at lengths within 1.5 mm of the optimum's, each at its best stroke of
+    a fine grid around the optimum's (+-4 % in each velocity, +-0.04 in the phase):
+    designs along the box's face, which a search against a curved wall in (length, share)
+    stops short of. None beats it by more than the grid's resolution could."""
+    reference = objectives.reference_stroke(model)
+    cap = 0.2 * float(reference.peak_joint_power)
+    best = codesign.codesign(model, "power_limited_peak_velocity", "foot_area", 0.2)["optimum"]
+    width = 1e-3 * (best["base_half_width_mm"] + best["tip_half_width_mm"])
+    area = width * 1e-3 * best["length_mm"]
+    a = codesign.FOOT_BOUNDS["foot.base_half_width"][0]
+    s = best["stroke"]
+    lengths, trans, rot, phase = np.meshgrid(
+        1e-3 * best["length_mm"] + np.linspace(-1.5e-3, 1.5e-3, 7),
+        s["trans"] * np.linspace(0.96, 1.04, 9),
+        s["rot"] * np.linspace(0.96, 1.04, 9),
+        s["phase"] + np.linspace(-0.04, 0.04, 9),
+        indexing="ij",
+    )
+    feet = {
+        "foot.base_half_width": np.full(lengths.size, a),
+        "foot.tip_half_width": area / lengths.ravel() - a,
+        "foot.length": lengths.ravel(),
+    }
+    trans = np.minimum(trans, model.config.stroke.max_translational_velocity)
+    rot = np.minimum(rot, model.config.stroke.max_rotational_velocity)
+    res = model.simulate(trans.ravel(), rot.ravel(), np.clip(phase, -0.5, 0.5).ravel(), params=feet)
+    values = objectives.power_limited_speed(res.peak_velocity, res.peak_joint_power, cap)
+    assert values.max() <= best["reward"] + 1e-9
+
+
 def test_without_a_cap_speed_takes_the_corner_stroke(model):
     """Peak velocity: the best stroke of any foot is the box's corner (the largest foot
     velocities; docs/biology.md), found from a coarse grid; under foot_mass the area is free."""

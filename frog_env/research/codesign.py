@@ -73,6 +73,33 @@ def _share(foot: dict):
     )
 
 
+def _share_interval(width: float) -> tuple[float, float]:
+    """The shares a / (a + b) that keep a foot of half-width sum `width` (m) in the box:
+    `BASE_SHARE` narrowed by each half-width's bounds. Empty (low > high) where no share
+    does."""
+    (a_low, a_high), (b_low, b_high) = (
+        FOOT_BOUNDS["foot.base_half_width"],
+        FOOT_BOUNDS["foot.tip_half_width"],
+    )
+    low = max(BASE_SHARE[0], a_low / width, 1.0 - b_high / width)
+    high = min(BASE_SHARE[1], a_high / width, 1.0 - b_low / width)
+    return low, high
+
+
+def _share_of(u, width):
+    """The share at `u` in [0, 1] of its interval (`_share_interval`), or None if empty. The
+    polish under `foot_area` moves `u`, so a design with a half-width on its bound is on a
+    face of the polish's box, not against a curved wall in (length, share)."""
+    low, high = _share_interval(width)
+    return None if low > high else low + u * (high - low)
+
+
+def _fraction_of(share, width) -> float:
+    """`_share_of`'s inverse: where `share` lies in its interval, 0 where it is one point."""
+    low, high = _share_interval(width)
+    return (share - low) / (high - low) if high > low else 0.0
+
+
 def area(foot: dict):
     """The foot's area c (a + b), m^2 (one foot)."""
     return foot["foot.length"] * (foot["foot.base_half_width"] + foot["foot.tip_half_width"])
@@ -271,15 +298,16 @@ def codesign(
     grid_value = float(best[top])
 
     if constraint == "foot_area":
-        box = np.array(
-            [[lengths[0], BASE_SHARE[0], *stroke_low], [lengths[-1], BASE_SHARE[1], *stroke_high]]
-        )
-        start = np.array([length[top], share[top], *where[top]])
-        calibrated_at = [float(calibrated["foot.length"][0]), float(_share(calibrated)[0])]
+        box = np.array([[lengths[0], 0.0, *stroke_low], [lengths[-1], 1.0, *stroke_high]])
+        width = calibrated_area / length[top]
+        start = np.array([length[top], _fraction_of(share[top], width), *where[top]])
+        c = float(calibrated["foot.length"][0])
+        calibrated_at = [c, _fraction_of(float(_share(calibrated)[0]), calibrated_area / c)]
 
         def to_design(x):
-            foot = foot_of(x[0], calibrated_area / x[0], x[1])
-            return (foot if in_box(foot) else None), x[2:]
+            share_x = _share_of(x[1], calibrated_area / x[0])
+            foot = None if share_x is None else foot_of(x[0], calibrated_area / x[0], share_x)
+            return (foot if foot is not None and in_box(foot) else None), x[2:]
     else:
         box = np.array(
             [
