@@ -36,9 +36,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+from frog_env import objectives
 from frog_env.agents.train import load_run_config, train
 from frog_env.config import read_yaml
 from frog_env.env import FrogSwimVectorEnv
+from frog_env.env.task import POWER_CAP_FRACTION
 from frog_env.io import write_json
 from frog_env.research.optimize import episode_objective, episode_optimum, maximize, stroke_box
 
@@ -183,9 +185,9 @@ BIAS_CASES = {
     # name: (env kwargs, the stroke's actions, the component moved, what is not smooth there)
     "power cap": (
         dict(reward="power_limited_peak_velocity"),
-        [[1.0 - 1e-9, 1.0 - 1e-9, 0.5998]],
+        None,
         (0, 2),
-        "the optimum lies on the cap: (cap / power)^8 starts there",
+        "a stroke on the cap, where (cap / power)^8 starts",
     ),
     "glide-or-stroke": (
         dict(reward="distance_per_time", strokes=2, glide_action=True, max_glide=0.5),
@@ -203,7 +205,7 @@ BIAS_CASES = {
         dict(reward="target_speed", strokes=1),
         None,
         (0, 0),
-        "|v - target| at v = target",
+        "|v - target| at v = target, v the speed handed on",
     ),
 }
 
@@ -215,13 +217,8 @@ def gradient_bias(steps=(1e-2, 1e-3, 1e-4)):
 
     out = {}
     for name, (kwargs, actions, (stroke, component), why) in BIAS_CASES.items():
-        if actions is None:  # the stroke whose glide velocity is the target, by bisection
-            env = gym.make("FrogSwim-v0", **kwargs).unwrapped
-            lo, hi = 0.0, 0.8
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if _glide(env, mid) < env.options.target_speed else (lo, mid)
-            actions = [env.stroke_to_action(0.5 * (lo + hi), 60.0, 0.0).tolist()]
+        if actions is None:
+            actions = [_on_the_kink(name, gym.make("FrogSwim-v0", **kwargs).unwrapped).tolist()]
         a = torch.tensor([actions], dtype=torch.float64, requires_grad=True)
         (gradient,) = torch.autograd.grad(tensor_returns(kwargs, a, grad=True).sum(), a)
         autograd = float(gradient[0, stroke, component])
@@ -241,8 +238,37 @@ def gradient_bias(steps=(1e-2, 1e-3, 1e-4)):
     return out
 
 
-def _glide(env, trans):
-    return float(env.model.simulate(trans, 60.0, 0.0, series=False).glide_velocity)
+def _on_the_kink(name, env):
+    """The action of the stroke on the kink of case `name`, at the largest rotation: for the
+    power cap, at the largest translation too (just inside the box's corner, off its clip),
+    the phase where the peak joint power, falling with the phase, is the env's default cap;
+    for the target, at phase 0, the translation where the speed handed on, rising with it,
+    is the target. Each by bisection."""
+    s = env.model.config.stroke
+    trans, rot = (1 - 1e-9) * s.max_translational_velocity, s.max_rotational_velocity
+    if name == "power cap":
+        rot *= 1 - 1e-9
+        cap = POWER_CAP_FRACTION * float(objectives.reference_stroke(env.model).peak_joint_power)
+        phase = _bisect(lambda x: _power(env, trans, rot, x) > cap, 0.0, 0.5)
+        return env.stroke_to_action(trans, rot, phase)
+    trans = _bisect(lambda x: _handed_on(env, x, rot) < env.options.target_speed, 0.0, trans)
+    return env.stroke_to_action(trans, rot, 0.0)
+
+
+def _bisect(below_root, lo, hi, rounds=60):
+    """The point in [lo, hi] where `below_root` (True below it) turns False."""
+    for _ in range(rounds):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if below_root(mid) else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def _power(env, trans, rot, phase):
+    return float(env.model.simulate(trans, rot, phase, series=False).peak_joint_power)
+
+
+def _handed_on(env, trans, rot):
+    return float(env.model.simulate(trans, rot, 0.0, series=False).end_velocity)
 
 
 def main():
