@@ -16,17 +16,14 @@ shipped:
   score: {mean_error: 0.817, rms_error: 1.106, reproduced: 12, groups: 20}
   reason: >-
     Least squares to every published number under the body-point velocity reading predicts
-    the rows it did not see best of the 32 candidates: mean out-of-sample error 0.900
-    tolerance units and 12 of 20 rows reproduced out of sample, against 1.099 and 10 for
-    least squares to the seven targets under the same reading, and 1.113 and 10 for least
+    the rows it did not see best of the 32 candidates: mean out-of-sample error 0.817
+    tolerance units and 12 of 20 rows reproduced out of sample, against 0.984 and 11 for
+    least squares to the seven targets under the same reading, and 1.108 and 12 for least
     squares to every number under docs/model.md's decisions (minimax to the seven targets
-    under the decisions: 1.417 and 8). Under the whole-frog COM velocity no fit meets both
-    pure translation's velocity (T3) and the share of rotation in peak velocity (V8) out of
-    sample (least squares to every number: 1.16 and 1.23 tolerance units); under the
-    body-point velocity it meets both (0.08 and 0.82). Minimax does worse out of sample than
-    least squares for 12 of the 16 target sets and readings: it spends the fit on the rows
-    no setting reaches together with the rest (V4, V12, docs/calibration.md), which pull
-    every other row.
+    under the decisions: 1.320 and 8). Minimax does worse out of sample than least squares
+    for 14 of the 16 target sets and readings: it spends the fit on equalising its worst
+    rows (docs/calibration.md), which pulls every other row.
+    Chosen again without each row in turn, the same candidate wins 20 of 20 times.
 
 # Fitted by `frogswim calibrate`: the morphology the paper does not give.
 parameters:

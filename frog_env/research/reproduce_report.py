@@ -26,7 +26,7 @@ STROKE_KEYS = (
     ("peak_drag_thrust", "peak drag thrust (N)"),
     ("peak_added_mass_thrust", "peak added-mass thrust (N)"),
     ("peak_negative_added_mass_thrust", "peak negative added-mass thrust (N)"),
-    ("added_mass_to_drag_thrust", "peak added-mass / peak drag thrust (row V4)"),
+    ("added_mass_to_drag_thrust", "peak added-mass / peak drag thrust, positive peaks"),
     (
         "added_mass_to_drag_peak_magnitude",
         "the same, each thrust's largest excursion either way",
