@@ -76,7 +76,7 @@ def test_the_optimum_is_not_beaten_along_the_heels_bound(model):
     its lower bound, at lengths within 1.5 mm of the optimum's, each at its best stroke of
     a fine grid around the optimum's (+-4 % in each velocity, +-0.04 in the phase):
     designs along the box's face, which a search against a curved wall in (length, share)
-    stops short of. None beats it by more than the grid's resolution could."""
+    stops short of. None beats it (to 1e-9)."""
     reference = objectives.reference_stroke(model)
     cap = 0.2 * float(reference.peak_joint_power)
     best = codesign.codesign(model, "power_limited_peak_velocity", "foot_area", 0.2)["optimum"]
@@ -98,7 +98,8 @@ def test_the_optimum_is_not_beaten_along_the_heels_bound(model):
     }
     trans = np.minimum(trans, model.config.stroke.max_translational_velocity)
     rot = np.minimum(rot, model.config.stroke.max_rotational_velocity)
-    res = model.simulate(trans.ravel(), rot.ravel(), np.clip(phase, -0.5, 0.5).ravel(), params=feet)
+    phase = np.clip(phase, -codesign.PHASE_RANGE, codesign.PHASE_RANGE)
+    res = model.simulate(trans.ravel(), rot.ravel(), phase.ravel(), params=feet, series=False)
     values = objectives.power_limited_speed(res.peak_velocity, res.peak_joint_power, cap)
     assert values.max() <= best["reward"] + 1e-9
 
@@ -139,3 +140,11 @@ def test_bad_arguments_are_one_line_errors(tmp_path, capsys, arguments, message)
     assert main(["codesign", *arguments, "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_an_area_no_foot_in_the_box_can_have_is_refused(model):
+    """A calibrated foot 12 cm long (19.6 cm^2): the box's largest foot, 5 cm long and
+    3.3 cm wide, has 16.5 cm^2, so under foot_area there is no design to search."""
+    long_foot = model.with_overrides({"foot": {"length": 0.12}})
+    with pytest.raises(ValueError, match="calibrated foot's area"):
+        codesign.codesign(long_foot, "peak_velocity", "foot_area", shape_grid=(3, 3))

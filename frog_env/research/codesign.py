@@ -44,6 +44,7 @@ STROKE_GRID = (9, 9, 9)  # trans, rot, phase
 SHAPE_GRID = {"foot_area": (25, 25), "foot_mass": (15, 15, 5)}  # length, share | area, share
 CHUNK = 150_000  # strokes per batched call
 STARTS, CLIMB = 3, 16  # starts and rounds of the pattern search of each design's best stroke
+POLISH_STARTS = 3  # the grid's best designs the final polish starts from
 NEAR = 0.95  # designs reaching this fraction of the optimum are near-optimal
 
 
@@ -88,14 +89,15 @@ def _share_interval(width: float) -> tuple[float, float]:
 
 def _share_of(u, width):
     """The share at `u` in [0, 1] of its interval (`_share_interval`), or None if empty. The
-    polish under `foot_area` moves `u`, so a design with a half-width on its bound is on a
-    face of the polish's box, not against a curved wall in (length, share)."""
+    polish moves `u`, so a design with a half-width on its bound is on a face of the
+    polish's box, not against a curved wall in (length, share)."""
     low, high = _share_interval(width)
     return None if low > high else low + u * (high - low)
 
 
 def _fraction_of(share, width) -> float:
-    """`_share_of`'s inverse: where `share` lies in its interval, 0 where it is one point."""
+    """`_share_of`'s inverse: where `share` lies in its interval (0 where the interval is one
+    point; `share` inside it)."""
     low, high = _share_interval(width)
     return (share - low) / (high - low) if high > low else 0.0
 
@@ -215,7 +217,8 @@ def _polish(model, of, work, to_design, start: np.ndarray, box: np.ndarray):
         return -float(np.ravel(of(res))[0])
 
     u0 = (start - box[0]) / span
-    simplex = [u0] + [np.clip(u0 + 0.05 * np.eye(len(u0))[i], 0, 1) for i in range(len(u0))]
+    step = np.where(u0 + 0.05 <= 1.0, 0.05, -0.05)  # into the box from an upper face
+    simplex = [u0] + [u0 + step[i] * np.eye(len(u0))[i] for i in range(len(u0))]
     found = minimize(
         negative,
         u0,
@@ -294,13 +297,23 @@ def codesign(
 
     # The map: the best over strokes (and, for foot_mass, over the share) at each cell.
     cell = best if constraint == "foot_area" else best.max(axis=2)
-    top = np.unravel_index(int(np.argmax(best)), best.shape)
-    grid_value = float(best[top])
+    order = [i for i in np.argsort(-best, axis=None)[:POLISH_STARTS] if np.isfinite(best.flat[i])]
+    if not order:
+        raise ValueError(
+            f"no design of the {'x'.join(map(str, shape_grid))} shape grid lies in the "
+            f"plausible box at the calibrated foot's area ({1e4 * calibrated_area:.3g} cm^2)"
+        )
+    tops = [np.unravel_index(int(i), best.shape) for i in order]
+    grid_value = float(best[tops[0]])
 
     if constraint == "foot_area":
         box = np.array([[lengths[0], 0.0, *stroke_low], [lengths[-1], 1.0, *stroke_high]])
-        width = calibrated_area / length[top]
-        start = np.array([length[top], _fraction_of(share[top], width), *where[top]])
+
+        def cell_start(t):
+            return np.array(
+                [length[t], _fraction_of(share[t], calibrated_area / length[t]), *where[t]]
+            )
+
         c = float(calibrated["foot.length"][0])
         calibrated_at = [c, _fraction_of(float(_share(calibrated)[0]), calibrated_area / c)]
 
@@ -310,21 +323,24 @@ def codesign(
             return (foot if foot is not None and in_box(foot) else None), x[2:]
     else:
         box = np.array(
-            [
-                [lengths[0], areas[0], BASE_SHARE[0], *stroke_low],
-                [lengths[-1], areas[-1], BASE_SHARE[1], *stroke_high],
-            ]
+            [[lengths[0], areas[0], 0.0, *stroke_low], [lengths[-1], areas[-1], 1.0, *stroke_high]]
         )
-        start = np.array([length[top], foot_area[top], share[top], *where[top]])
+
+        def cell_start(t):
+            fraction = _fraction_of(share[t], foot_area[t] / length[t])
+            return np.array([length[t], foot_area[t], fraction, *where[t]])
+
+        c = float(calibrated["foot.length"][0])
         calibrated_at = [
-            float(calibrated["foot.length"][0]),
+            c,
             calibrated_area,
-            float(_share(calibrated)[0]),
+            _fraction_of(float(_share(calibrated)[0]), calibrated_area / c),
         ]
 
         def to_design(x):
-            foot = foot_of(x[0], x[1] / x[0], x[2])
-            return (foot if in_box(foot) else None), x[3:]
+            share_x = _share_of(x[2], x[1] / x[0])
+            foot = None if share_x is None else foot_of(x[0], x[1] / x[0], share_x)
+            return (foot if foot is not None and in_box(foot) else None), x[3:]
 
     # The calibrated foot at its own best stroke: the same search over the stroke alone.
     own, own_stroke = _best_strokes(model, of, work, calibrated, stroke_grid, lambda n: None)
@@ -332,11 +348,16 @@ def codesign(
     s, own_value, own_evaluations = _polish(
         model, of, work, lambda s: (calibrated, s), own_stroke[0], stroke_box
     )
-    # The calibrated foot is one of the designs: the polish starts from it where it beats
-    # the shape grid's best, so the optimum is never below it.
-    if own_value > grid_value:
-        start = np.clip([*calibrated_at, *s], box[0], box[1])
-    x, value, evaluations = _polish(model, of, work, to_design, start, box)
+    # The polish starts from the grid's best designs and, where the calibrated foot is one
+    # of the designs, from it at its best stroke, so the optimum is never below it; the
+    # best polish is the optimum (each is local, on a ridge along a cap).
+    starts = [cell_start(t) for t in tops]
+    own_share = float(_share(calibrated)[0])
+    if in_box(calibrated)[0] and BASE_SHARE[0] <= own_share <= BASE_SHARE[1]:
+        starts.append(np.array([*calibrated_at, *s]))
+    polished = [_polish(model, of, work, to_design, start, box) for start in starts]
+    x, value, _ = max(polished, key=lambda found: found[1])
+    evaluations = sum(found[2] for found in polished)
     optimum_foot, optimum_stroke = to_design(x)
     bar.update()
     bar.close()
