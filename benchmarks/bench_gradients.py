@@ -250,13 +250,19 @@ def _on_the_kink(name, env):
         rot *= 1 - 1e-9
         cap = POWER_CAP_FRACTION * float(objectives.reference_stroke(env.model).peak_joint_power)
         phase = _bisect(lambda x: _power(env, trans, rot, x) > cap, 0.0, 0.5)
+        print(f"{name}: trans {trans:.4g} m/s, rot {rot:.4g} rad/s, phase {phase:.4f}")
         return env.stroke_to_action(trans, rot, phase)
+    if name != "target kink":
+        raise ValueError(f"no kink is found for the case {name!r}")
     trans = _bisect(lambda x: _handed_on(env, x, rot) < env.options.target_speed, 0.0, trans)
+    print(f"{name}: trans {trans:.4f} m/s, rot {rot:.4g} rad/s, phase 0")
     return env.stroke_to_action(trans, rot, 0.0)
 
 
 def _bisect(below_root, lo, hi, rounds=60):
     """The point in [lo, hi] where `below_root` (True below it) turns False."""
+    if not below_root(lo) or below_root(hi):
+        raise ValueError(f"no root between {lo:g} and {hi:g}: the kink lies outside the box")
     for _ in range(rounds):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if below_root(mid) else (lo, mid)

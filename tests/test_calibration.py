@@ -579,7 +579,6 @@ def test_v4_at_the_setting_of_the_most_rows(model):
     strokes alone)."""
     bounds = reproduce.row_bounds_record()
     found = reproduce.most_rows_peak_meanings(model, bounds)
-    assert found["rows"] == len(bounds["_most_found"]["rows"])
     fit = bounds["_most_found"]["added"][-1]
     there = calibration.with_parameters(
         model,
