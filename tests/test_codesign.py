@@ -7,7 +7,7 @@ import pytest
 
 from frog_env import objectives
 from frog_env.cli import main
-from frog_env.research import codesign
+from frog_env.research import codesign, codesign_report
 
 # A coarse shape grid; the stroke search as shipped (a 5 x 5 x 5 start stalls on the cap's ridge).
 SMALL = dict(shape_grid=(7, 5), stroke_grid=codesign.STROKE_GRID)
@@ -117,9 +117,9 @@ def test_without_a_cap_speed_takes_the_corner_stroke(model):
 
 
 def test_the_report_is_made_from_the_json_alone(capped, tmp_path):
-    codesign.write_report(capped, tmp_path)
+    codesign_report.write_report(capped, tmp_path)
     record = json.loads((tmp_path / "codesign.json").read_text())
-    assert (tmp_path / "codesign.md").read_text() == codesign.codesign_markdown(record)
+    assert (tmp_path / "codesign.md").read_text() == codesign_report.codesign_markdown(record)
     assert (
         f"{capped['calibrated_over_optimum']:.4f} of the co-designed optimum"
         in (tmp_path / "codesign.md").read_text()

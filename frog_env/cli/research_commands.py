@@ -153,7 +153,7 @@ def cmd_optimize(args) -> None:
 
 
 def cmd_codesign(args) -> None:
-    from ..research import codesign
+    from ..research import codesign, codesign_report
 
     output_folder(args.out)
     if args.constraint not in codesign.CONSTRAINTS:
@@ -171,7 +171,7 @@ def cmd_codesign(args) -> None:
         )
     except ValueError as exc:  # the reward or its parameter
         raise UsageError(str(exc)) from None
-    codesign.write_report(record, args.out)
+    codesign_report.write_report(record, args.out)
     print(
         f"wrote {Path(args.out) / 'codesign.md'}, codesign.json and codesign_map.png in "
         f"{record['seconds']:.1f} s. The calibrated foot at its best stroke reaches "
