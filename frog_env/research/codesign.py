@@ -8,9 +8,10 @@ length and the share of the width at the ankle vary); under `foot_mass` the foot
 the calibrated foot's whatever its size (leg.foot_mass stays; its inertia about the ankle
 follows the shape), so the area varies too. Every design of a grid over the shape meets
 every stroke of a grid in batched calls, each stroke with its own foot
-(`simulate(..., params=...)`); the best cell is then polished by Nelder-Mead over shape and
-stroke together. The record (`codesign`) holds every number; its report
-(`frog_env.research.codesign_report`) is made from the record alone.
+(`simulate(..., params=...)`); the best cells, and the calibrated foot where it is a design,
+are then polished by Nelder-Mead over shape and stroke together, the best polish kept. The
+record (`codesign`) holds every number; its report (`frog_env.research.codesign_report`) is
+made from the record alone.
 
     record = codesign(model, "peak_velocity", constraint="foot_area")
 """
